@@ -74,7 +74,7 @@ fn matrix(duration: f64, out: &std::path::Path) -> bool {
             st.max_total_ke,
         );
         println!(
-            "| {} | {:.4} | {steps} | {status} | {:.3} | {backstops} | {:.1e} | {:.2} / {:.1} | {:.2} | {wall:.1} |",
+            "| {} | {:.4} | {steps} | {status} | {:.4} | {backstops} | {:.1e} | {:.2} / {:.1} | {:.2} | {wall:.1} |",
             case.name, s.run.dt, st.deepest, st.spacing_error, st.max_speed, st.speed_bound, st.max_ke_per_mass
         );
     }

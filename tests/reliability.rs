@@ -27,7 +27,7 @@ fn stress_matrix_short() {
         match run_stressed(&case.scene) {
             Ok((st, done)) => {
                 assert_eq!(done.world.step, case.scene.steps(), "{}", case.name);
-                assert!(st.deepest > -case.scene.model.wall_backstop - 1e-3, "{}: {st:?}", case.name);
+                assert!(st.deepest > -case.scene.model.wall_backstop - 1e-9, "{}: {st:?}", case.name);
                 assert!(st.spacing_error < 1e-12, "{}: {st:?}", case.name);
                 if !st.ok() {
                     failed.push(format!("{}: {:?}", case.name, st.first_violation));

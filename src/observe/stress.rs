@@ -20,10 +20,9 @@
 use super::Observer;
 use crate::sim::World;
 
-/// Tolerance on the backstop depth: Gear's corrector moves positions a little after the
-/// backstop has set them (verlet and verlet_ec do not), and the depth is measured against
-/// the base at the step's end.
-pub const DEPTH_SLACK: f64 = 1e-3;
+/// Tolerance on the backstop depth (rounding: the backstop settles every pushed grain to
+/// the depth against the true closest point, at the step's end).
+pub const DEPTH_SLACK: f64 = 1e-9;
 
 /// The speed no sub-grain may exceed in a scene (module docs): 10 (A ω + √(2 g H)).
 pub fn speed_bound(world: &World) -> f64 {

@@ -775,7 +775,9 @@ impl World {
         }
         let mut min_s = f64::INFINITY;
         let mut deepest = 0u32;
-        let backstop = -self.model.wall_backstop;
+        // Gear's corrector moves the poses after this stage: grains this close to the depth
+        // are checked again once it has (`apply_backstops`).
+        let backstop = -self.model.wall_backstop + if self.gear.is_some() { 0.01 } else { 0.0 };
         self.backstop_hits.clear();
         let mut any_kick = false;
         for &k in &self.near_base {
@@ -903,33 +905,69 @@ impl World {
         let depth = self.model.wall_backstop;
         let hits = std::mem::take(&mut self.backstop_hits);
         for &(k, nx, ny, s) in &hits {
-            let k = k as usize;
-            let gi = self.subs.grain[k] as usize;
-            let g = &mut self.grains;
-            let push = -s - depth;
-            g.x[gi] += push * nx;
-            g.y[gi] += push * ny;
-            let (rx, ry) = (self.subs.rx[k], self.subs.ry[k]);
-            let vx = g.vx[gi] - g.omega[gi] * ry;
-            let vy = g.vy[gi] + g.omega[gi] * rx - drive.v;
-            let vn = vx * nx + vy * ny;
-            if vn < 0.0 {
-                let rxn = rx * ny - ry * nx;
-                let w = g.inv_mass[gi] + rxn * rxn * g.inv_inertia[gi];
-                let j = -vn / w;
-                g.vx[gi] += j * nx * g.inv_mass[gi];
-                g.vy[gi] += j * ny * g.inv_mass[gi];
-                g.omega[gi] += rxn * j * g.inv_inertia[gi];
+            if s < -depth {
+                self.backstop_push(k as usize, nx, ny, s, depth, drive);
+                self.backstops += 1;
             }
-            let f = g.first[gi] as usize;
-            for q in f..f + g.n[gi] as usize {
-                self.subs.x[q] += push * nx;
-                self.subs.y[q] += push * ny;
+        }
+        // A push moves the grain's other sub-grains too: one on the opposite face of a valley
+        // (a dimer across it) can end deeper than the backstop, and Gear's corrector has
+        // moved the poses since the forces saw them. Settle every pushed grain against the
+        // true closest point of each of its sub-grains, placed from the pose (alternating
+        // pushes off two faces of a valley converge geometrically; the stress matrix found
+        // centres at −0.212 with none). Part of the same backstop event: not counted again.
+        let mut grains: Vec<u32> = hits.iter().map(|h| self.subs.grain[h.0 as usize]).collect();
+        grains.dedup();
+        for _pass in 0..32 {
+            let mut moved = false;
+            for &gi in &grains {
+                let gi = gi as usize;
+                let (f, n) = (self.grains.first[gi] as usize, self.grains.n[gi] as usize);
+                let (sn, cs) = self.grains.theta[gi].sin_cos();
+                for q in f..f + n {
+                    let a = if n > 1 { self.subs.arm[q] } else { 0.0 };
+                    let (x, y) = (self.grains.x[gi] + a * cs, self.grains.y[gi] + a * sn);
+                    let c = self.profile.signed_distance(x, y - drive.y);
+                    // (Not for the rounding left by a push to the depth itself.)
+                    if c.s < -depth - 1e-12 {
+                        self.backstop_push(q, c.nx, c.ny, c.s, depth, drive);
+                        moved = true;
+                    }
+                }
             }
-            self.backstops += 1;
+            if !moved {
+                break;
+            }
         }
         self.backstop_hits = hits;
         self.backstop_hits.clear();
+    }
+
+    /// Move sub-grain k's grain along (nx, ny) so that k sits at the backstop depth, and
+    /// remove k's inward normal velocity relative to the base by an impulse at k.
+    fn backstop_push(&mut self, k: usize, nx: f64, ny: f64, s: f64, depth: f64, drive: DriveState) {
+        let gi = self.subs.grain[k] as usize;
+        let g = &mut self.grains;
+        let push = -s - depth;
+        g.x[gi] += push * nx;
+        g.y[gi] += push * ny;
+        let (rx, ry) = (self.subs.rx[k], self.subs.ry[k]);
+        let vx = g.vx[gi] - g.omega[gi] * ry;
+        let vy = g.vy[gi] + g.omega[gi] * rx - drive.v;
+        let vn = vx * nx + vy * ny;
+        if vn < 0.0 {
+            let rxn = rx * ny - ry * nx;
+            let w = g.inv_mass[gi] + rxn * rxn * g.inv_inertia[gi];
+            let j = -vn / w;
+            g.vx[gi] += j * nx * g.inv_mass[gi];
+            g.vy[gi] += j * ny * g.inv_mass[gi];
+            g.omega[gi] += rxn * j * g.inv_inertia[gi];
+        }
+        let f = g.first[gi] as usize;
+        for q in f..f + g.n[gi] as usize {
+            self.subs.x[q] += push * nx;
+            self.subs.y[q] += push * ny;
+        }
     }
 
     /// Reduce sub-grain forces onto the grains; add gravity and the wall drag.
