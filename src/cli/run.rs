@@ -170,6 +170,8 @@ fn remove_stale(p: &Path) -> Result<()> {
 }
 
 pub fn execute(a: RunArgs) -> Result<()> {
+    // From here on SIGINT/SIGTERM only set the flag: the run stops at a step boundary.
+    let stop = stop_flag();
     let resumed = match &a.resume {
         Some(path) => {
             refuse_with_resume(&a)?;
@@ -235,7 +237,6 @@ pub fn execute(a: RunArgs) -> Result<()> {
         Some(ck) => Ok(ck.restore(&mut extras.observers())?),
         None => crate::run::start_run(&scene, &mut extras.observers()),
     };
-    let stop = stop_flag();
     let bar = progress_bar(a.quiet, scene.steps());
     let mut state = None;
     let result = begun.and_then(|(mut world, mut drift)| {
