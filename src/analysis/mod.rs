@@ -2,6 +2,8 @@
 //! run-time-against-error study.
 
 pub mod accuracy;
+pub mod checks;
+pub mod golden;
 pub mod paper;
 pub mod readings;
 pub mod signmap;

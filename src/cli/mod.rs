@@ -2,8 +2,10 @@
 
 mod accuracy;
 mod bench;
+mod checks;
 mod events;
 mod figure;
+mod golden;
 mod record;
 mod run;
 mod scenes;
@@ -37,6 +39,10 @@ pub enum Command {
     Accuracy(accuracy::AccuracyArgs),
     /// The eight rows of Table I beside the paper's values.
     Table1(table1::Table1Args),
+    /// The paper's side checks: one grain against one layer, Λ = 5, 10, 40, 4- and 5-mers.
+    Checks(checks::ChecksArgs),
+    /// Check (or regenerate with --write) the golden drift signs.
+    Golden(golden::GoldenArgs),
     /// One of the paper's figures (2, 3, 6, 7): CSV and SVG.
     Figure(figure::FigureArgs),
     /// Sign of the monomer, dimer and trimer drift over amplitude × frequency, per reading.
@@ -91,6 +97,8 @@ pub fn main_with_args(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32
         Some(Command::Table1(a)) => table1::execute(a),
         Some(Command::Signmap(a)) => signmap::execute(a),
         Some(Command::Figure(a)) => figure::execute(a),
+        Some(Command::Golden(a)) => golden::execute(a),
+        Some(Command::Checks(a)) => checks::execute(a),
     };
     match result {
         Ok(()) => 0,
