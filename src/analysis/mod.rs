@@ -6,6 +6,7 @@ pub mod checks;
 pub mod golden;
 pub mod paper;
 pub mod readings;
+pub mod separation;
 pub mod signmap;
 pub mod single_grain;
 pub mod stability;

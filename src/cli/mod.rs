@@ -9,6 +9,7 @@ mod golden;
 mod record;
 mod run;
 mod scenes;
+mod separate;
 mod signmap;
 mod sweep;
 mod table1;
@@ -41,6 +42,8 @@ pub enum Command {
     Table1(table1::Table1Args),
     /// The paper's side checks: one grain against one layer, Λ = 5, 10, 40, 4- and 5-mers.
     Checks(checks::ChecksArgs),
+    /// Open-boundary separation: a mixture fed in the middle of a long ratchet, collected at the ends.
+    Separate(separate::SeparateArgs),
     /// Check (or regenerate with --write) the golden drift signs.
     Golden(golden::GoldenArgs),
     /// One of the paper's figures (2, 3, 6, 7): CSV and SVG.
@@ -99,6 +102,7 @@ pub fn main_with_args(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32
         Some(Command::Figure(a)) => figure::execute(a),
         Some(Command::Golden(a)) => golden::execute(a),
         Some(Command::Checks(a)) => checks::execute(a),
+        Some(Command::Separate(a)) => separate::execute(a),
     };
     match result {
         Ok(()) => 0,

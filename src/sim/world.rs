@@ -294,6 +294,24 @@ impl World {
         self.grains.omega[g] = if self.grains.inv_inertia[g] > 0.0 { omega } else { 0.0 };
     }
 
+    /// Move grain g to a new pose at rest, as a new grain (open-boundary scenes: a collected
+    /// grain fed back in; call [`World::refresh`] afterwards). Its periodic image count and
+    /// its sub-grains' base-contact memory are reset; the caller places it clear of others.
+    pub fn relocate(&mut self, g: usize, x: f64, y: f64, theta: f64) {
+        let gr = &mut self.grains;
+        gr.x[g] = x.rem_euclid(self.scene.container.width);
+        gr.y[g] = y;
+        gr.theta[g] = if gr.n[g] > 1 { theta } else { 0.0 };
+        gr.vx[g] = 0.0;
+        gr.vy[g] = 0.0;
+        gr.omega[g] = 0.0;
+        gr.image[g] = 0;
+        let f = gr.first[g] as usize;
+        for q in f..f + gr.n[g] as usize {
+            self.base_mem[q] = BaseSlot::default();
+        }
+    }
+
     /// Recompute everything derived from the grains' poses and velocities: sub-grains, the
     /// neighbour list and the accelerations a = F(x, v, t) / M at the current time.
     pub fn refresh(&mut self) -> Result<()> {
