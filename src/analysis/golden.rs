@@ -1,7 +1,7 @@
 //! Golden drift signs (issue 5): the sign of the monomer, dimer and trimer drift of the
 //! default model at A_d = 0.75 and 1.5, with the teeth as they are and reversed, each with
 //! statistical significance. The values come from running the simulator
-//! (`ratchet golden --write tests/golden/drift_signs.toml`) and are stored with the seed and
+//! (`ratchet golden --write --file tests/golden/drift_signs.toml`) and are stored with the seeds and
 //! duration that made them; tests/golden_signs.rs re-runs every case and checks the sign.
 
 use super::sweep;
@@ -35,11 +35,12 @@ pub struct Case {
     pub preset: String,
     pub amplitude: f64,
     pub reversed: bool,
-    pub seed: u64,
+    /// Independent runs; their drifts are combined (mean, √(Σ SE²)/K as in sweeps).
+    pub seeds: Vec<u64>,
     pub duration: f64,
     /// Expected sign class: 1, −1 or 0.
     pub sign: i32,
-    /// ⟨v⟩ and SE (simulation units) of the run that made the case, for the record.
+    /// Combined ⟨v⟩ and SE (simulation units) of the runs that made the case, for the record.
     pub v: f64,
     pub se: f64,
 }
@@ -52,39 +53,51 @@ pub struct GoldenFile {
     pub case: Vec<Case>,
 }
 
-/// The scene of a case.
+/// Seeds of a new case.
+pub const SEEDS: [u64; 2] = [1, 2];
+
+/// The scene of a case, with its first seed.
 pub fn scene(c: &Case) -> Result<Scene> {
     let mut s = Scene::load(&c.preset)?;
     s.drive.amplitude = c.amplitude;
     s.base.reversed = c.reversed;
-    s.run.seed = c.seed;
+    s.run.seed = *c.seeds.first().ok_or_else(|| Error::input(format!("golden case {}", c.preset), "seeds = []", "at least one seed"))?;
     s.run.duration = c.duration;
     s.validate()?;
     Ok(s)
 }
 
-/// ⟨v⟩ and SE of every case, in parallel.
+/// Combined ⟨v⟩ and SE of every case: all (case, seed) runs in parallel on all cores.
 pub fn run_all(cases: &[Case]) -> Result<Vec<(f64, f64)>> {
-    let scenes: Vec<(f64, Scene)> = cases.iter().enumerate().map(|(i, c)| Ok((i as f64, scene(c)?))).collect::<Result<_>>()?;
-    // seeded() would shift the seeds: run each scene as it is.
-    let results = rayon_map(&scenes, |s| sweep::run_one(s).map(|r| r.v[0]))?;
-    Ok(results)
-}
-
-fn rayon_map<T: Send>(scenes: &[(f64, Scene)], f: impl Fn(&Scene) -> Result<T> + Sync) -> Result<Vec<T>> {
     use rayon::prelude::*;
-    scenes.par_iter().map(|(_, s)| f(s)).collect()
+    let mut jobs = vec![];
+    for (i, c) in cases.iter().enumerate() {
+        let s = scene(c)?;
+        for &seed in &c.seeds {
+            let mut s = s.clone();
+            s.run.seed = seed;
+            jobs.push((i, s));
+        }
+    }
+    let runs: Vec<(usize, (f64, f64))> = jobs.par_iter().map(|(i, s)| Ok((*i, sweep::run_one(s)?.v[0]))).collect::<Result<_>>()?;
+    Ok((0..cases.len())
+        .map(|i| {
+            let mine: Vec<(f64, f64)> = runs.iter().filter(|r| r.0 == i).map(|r| r.1).collect();
+            let k = mine.len() as f64;
+            (mine.iter().map(|r| r.0).sum::<f64>() / k, mine.iter().map(|r| r.1 * r.1).sum::<f64>().sqrt() / k)
+        })
+        .collect())
 }
 
 /// The cases of the golden file: pure Table I piles at A_d = 0.75 and 1.5, teeth as they are
-/// and reversed, seed 1, with the shortest duration (doubling from 2000) that resolves the
-/// sign class; `note` reports progress.
+/// and reversed, seeds [`SEEDS`], with the shortest duration (doubling from 2000) that
+/// resolves the sign class; `note` reports progress.
 pub fn regenerate(note: &dyn Fn(&str)) -> Result<Vec<Case>> {
     let mut cases: Vec<Case> = vec![];
     for preset in ["table1-1-monomers", "table1-2-dimers", "table1-3-trimers"] {
         for amplitude in [0.75, 1.5] {
             for reversed in [false, true] {
-                cases.push(Case { preset: preset.into(), amplitude, reversed, seed: 1, duration: 2000.0, sign: 0, v: 0.0, se: 0.0 });
+                cases.push(Case { preset: preset.into(), amplitude, reversed, seeds: SEEDS.to_vec(), duration: 2000.0, sign: 0, v: 0.0, se: 0.0 });
             }
         }
     }

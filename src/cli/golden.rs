@@ -24,7 +24,7 @@ pub fn execute(a: GoldenArgs) -> Result<()> {
         let cases = golden::regenerate(&|m| eprintln!("{m}"))?;
         let file = GoldenFile { command: REGENERATE.into(), case: cases };
         let text = format!(
-            "# Golden drift signs of the default model (issue 5), made by running the simulator:\n#   {REGENERATE}\n# A nonzero sign holds with |<v>| ≥ {} SE over 10 blocks; 0 means |<v>| ≤ 2 SE and < {} cm/s.\n# v and se (simulation units) are the values of the run that made each case.\n{}",
+            "# Golden drift signs of the default model (issue 5), made by running the simulator:\n#   {REGENERATE}\n# A nonzero sign holds with |<v>| ≥ {} SE over 10 blocks; 0 means |<v>| ≤ 2 SE and < {} cm/s.\n# v and se (simulation units) are the combined values of the runs that made each case.\n{}",
             golden::SIGNIFICANT,
             golden::ZERO_BOUND_CM_S,
             toml::to_string(&file).map_err(|e| Error::io(&a.file, e))?
