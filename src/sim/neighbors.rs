@@ -121,8 +121,13 @@ impl NeighborList {
             self.cell_of.push(cell);
             self.cell_count[cell as usize + 1] += 1;
         }
-        for k in 0..ncell {
-            self.cell_count[k + 1] += self.cell_count[k];
+        // Prefix sum with the running total in a register (indexing k and k + 1 made each
+        // step wait for the store of the one before; a pile with one grain high in the air
+        // has thousands of cells).
+        let mut acc = 0u32;
+        for v in self.cell_count.iter_mut() {
+            acc += *v;
+            *v = acc;
         }
         // cell_count[c] is now the start of cell c; fill by a moving cursor, with copies of
         // the positions and grains in cell order, so that the pair search reads contiguous
@@ -156,11 +161,7 @@ impl NeighborList {
             let cell = self.cell_of[p] as usize;
             let (cx, cy) = (cell % nx, cell / nx);
             let here = Probe { p, x: sorted[a].0, y: sorted[a].1, grain: sorted[a].2 };
-            let mut scan = |lo: usize, hi: usize| {
-                for b in lo..hi {
-                    here.try_pair(&mut out, items[b] as usize, sorted[b], width, c2);
-                }
-            };
+            let mut scan = |lo: usize, hi: usize| here.scan(&mut out, &items[lo..hi], &sorted[lo..hi], width, c2);
             if cx + 1 < nx {
                 scan(a + 1, st(cell + 2));
             } else {
@@ -222,21 +223,46 @@ struct Probe {
 }
 
 impl Probe {
-    /// List (p, q) if q is of another grain and within the listing distance (c2 its square).
+    /// List (p, q) for every q of the run (`items`, with their cell-ordered copies `sorted`)
+    /// of another grain within the listing distance (c2 its square), in run order. Branch
+    /// free: every candidate is written to the spare capacity and the length advanced by
+    /// whether it is listed (the pair test is unpredictable; a branch on it mispredicts).
     #[inline(always)]
-    fn try_pair(&self, out: &mut PairsOut, q: usize, (xq, yq, gq): (f64, f64, u32), width: f64, c2: f64) {
-        if self.grain == gq {
+    fn scan(&self, out: &mut PairsOut, items: &[u32], sorted: &[(f64, f64, u32)], width: f64, c2: f64) {
+        let m = items.len().min(sorted.len());
+        if m == 0 {
             return;
         }
-        let dx = self.x - xq;
-        let shift = min_image_shift(dx, width);
-        let dxs = dx + shift;
-        let dy = self.y - yq;
-        if dxs * dxs + dy * dy < c2 {
-            let (a, b, s) = if self.p < q { (self.p, q, shift) } else { (q, self.p, -shift) };
-            out.0.push(a as u32);
-            out.1.push(b as u32);
-            out.2.push(s);
+        out.0.reserve(m);
+        out.1.reserve(m);
+        out.2.reserve(m);
+        let len = out.0.len();
+        debug_assert!(out.1.len() == len && out.2.len() == len);
+        let (si, sj, ss) = (&mut out.0.spare_capacity_mut()[..m], &mut out.1.spare_capacity_mut()[..m], &mut out.2.spare_capacity_mut()[..m]);
+        let mut k = 0;
+        for b in 0..m {
+            let q = items[b] as usize;
+            let (xq, yq, gq) = sorted[b];
+            let dx = self.x - xq;
+            let shift = min_image_shift(dx, width);
+            let dxs = dx + shift;
+            let dy = self.y - yq;
+            let keep = (self.grain != gq) & (dxs * dxs + dy * dy < c2);
+            let first = self.p < q;
+            let (a, bq) = if first { (self.p, q) } else { (q, self.p) };
+            let s = if first { shift } else { -shift };
+            // k ≤ b < m: in bounds.
+            si[k.min(m - 1)].write(a as u32);
+            sj[k.min(m - 1)].write(bq as u32);
+            ss[k.min(m - 1)].write(s);
+            k += keep as usize;
+        }
+        // SAFETY: the first k elements of each spare capacity were written above (each write
+        // at index k happened before k was advanced past it), and k ≤ m ≤ the reserved room.
+        unsafe {
+            out.0.set_len(len + k);
+            out.1.set_len(len + k);
+            out.2.set_len(len + k);
         }
     }
 }

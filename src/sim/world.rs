@@ -127,6 +127,7 @@ impl StageTimes {
 #[derive(Clone, Debug, Default)]
 struct Remap {
     start: Vec<u32>,
+    cursor: Vec<u32>,
     items: Vec<(u32, Mem)>,
 }
 
@@ -180,6 +181,8 @@ pub struct World {
     pub(crate) impulses: bool,
     /// Scratch of the pair-memory remap at neighbour-list rebuilds.
     remap: Remap,
+    /// Scratch of the pair stage: the pairs in contact or leaving contact this step.
+    pair_hits: Vec<u32>,
     /// Time per stage (when `timing` is on).
     pub timing: bool,
     pub times: StageTimes,
@@ -272,6 +275,7 @@ impl World {
             base_mem: vec![BaseSlot::default(); ns],
             impulses: false,
             remap: Remap::default(),
+            pair_hits: Vec::new(),
             timing: false,
             times: StageTimes::default(),
             track_contacts: false,
@@ -585,17 +589,20 @@ impl World {
                     old.start[nl.i[p] as usize + 1] += 1;
                 }
             }
-            for k in 0..self.subs.len() {
-                old.start[k + 1] += old.start[k];
+            let mut acc = 0u32;
+            for v in old.start.iter_mut() {
+                acc += *v;
+                *v = acc;
             }
             old.items.clear();
             old.items.resize(old.start[self.subs.len()] as usize, (0, Mem::default()));
-            let mut cursor = old.start.clone();
+            old.cursor.clear();
+            old.cursor.extend_from_slice(&old.start);
             for p in 0..self.pair_mem.len() {
                 if self.pair_mem[p].active {
                     let i = nl.i[p] as usize;
-                    old.items[cursor[i] as usize] = (nl.j[p], self.pair_mem[p]);
-                    cursor[i] += 1;
+                    old.items[old.cursor[i] as usize] = (nl.j[p], self.pair_mem[p]);
+                    old.cursor[i] += 1;
                 }
             }
         }
@@ -720,11 +727,15 @@ impl World {
         self.impulses |= any;
     }
 
-    /// Pair forces with the contact-event correction (see `sim::contact_events`).
+    /// Pair forces with the contact-event correction (see `sim::contact_events`). Two passes:
+    /// a branch-free one over the whole list picks the pairs in contact or remembered as in
+    /// contact (a few in ten: a branch on that test mispredicts), then those pairs, in list
+    /// order, get exactly the arithmetic of a single pass (the same sums in the same order).
     fn pair_forces_ec(&mut self) {
         let law = self.pair_law;
         let dt = self.dt;
         let r = law.range;
+        let r2 = r * r;
         let nl = &self.neighbors;
         let s = &mut self.subs;
         let np = nl.i.len();
@@ -734,14 +745,34 @@ impl World {
         let n = s.x.len();
         let (x, y, vx, vy) = (&s.x[..n], &s.y[..n], &s.vx[..n], &s.vy[..n]);
         let (fxs, fys, jxs, jys) = (&mut s.fx[..n], &mut s.fy[..n], &mut s.jx[..n], &mut s.jy[..n]);
+        let hits = &mut self.pair_hits;
+        hits.clear();
+        hits.reserve(np);
+        {
+            let room = &mut hits.spare_capacity_mut()[..np];
+            let mut m = 0;
+            for p in 0..np {
+                let (i, j) = (pi[p] as usize, pj[p] as usize);
+                assert!(i < n && j < n);
+                let rx = x[i] - x[j] + shift[p];
+                let ry = y[i] - y[j];
+                let keep = (rx * rx + ry * ry < r2) | mem[p].active;
+                // m ≤ p < np: in bounds.
+                room[m.min(np - 1)].write(p as u32);
+                m += keep as usize;
+            }
+            // SAFETY: the first m slots were written (each before m moved past it), m ≤ np.
+            unsafe { hits.set_len(m) };
+        }
         let mut any = false;
-        for p in 0..np {
+        for &p in hits.iter() {
+            let p = p as usize;
             let (i, j) = (pi[p] as usize, pj[p] as usize);
             assert!(i < n && j < n);
             let rx = x[i] - x[j] + shift[p];
             let ry = y[i] - y[j];
             let d2 = rx * rx + ry * ry;
-            let kick = if d2 < r * r {
+            let kick = if d2 < r2 {
                 let d = d2.sqrt();
                 let (nx, ny) = (rx / d, ry / d);
                 let (vx, vy) = (vx[i] - vx[j], vy[i] - vy[j]);
@@ -755,11 +786,10 @@ impl World {
                 let k = if mem[p].active { None } else { ce::entry(r, &now, dt) };
                 mem[p] = now;
                 k
-            } else if mem[p].active {
+            } else {
+                // Listed only because it was in contact: it has just left.
                 mem[p].active = false;
                 ce::exit(r, &mem[p], dt)
-            } else {
-                None
             };
             if let Some((jx, jy)) = kick {
                 jxs[i] += jx;
