@@ -54,8 +54,8 @@ pub fn execute(a: BenchArgs) -> Result<()> {
         names.push(format!("wide-{n}"));
     }
     println!(
-        "{:<20} {:>7} {:>10} {:>9} | µs/step: {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} | {:>6} {:>7}",
-        "scene", "subs", "steps/s", "ns/sub", "predict", "subgr", "neigh", "pairs", "base", "body", "correct", "observe", "build", "pairs"
+        "{:<20} {:>7} {:>10} {:>9} | µs/step: {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} | {:>6} {:>7} {:>7} {:>3}",
+        "scene", "subs", "steps/s", "ns/sub", "predict", "subgr", "neigh", "pairs", "base", "body", "correct", "observe", "build", "pairs", "near", "rot"
     );
     let mut all: Vec<Measurement> = Vec::new();
     for name in &names {
@@ -77,7 +77,7 @@ pub fn execute(a: BenchArgs) -> Result<()> {
         let m = perf::measure(&w, steps, a.repeats as usize, &a.observers)?;
         let st = |k: usize| m.stages[k].1 / 1e3;
         println!(
-            "{:<20} {:>7} {:>10.0} {:>9.2} | µs/step: {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} | {:>6.1} {:>7}",
+            "{:<20} {:>7} {:>10.0} {:>9.2} | µs/step: {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} | {:>6.1} {:>7} {:>7} {:>3}",
             m.scene,
             m.subs,
             m.steps_per_s(),
@@ -91,12 +91,14 @@ pub fn execute(a: BenchArgs) -> Result<()> {
             st(6),
             m.observe / 1e3,
             m.steps_per_build,
-            m.pairs
+            m.pairs,
+            m.near_base,
+            if m.rotating { "yes" } else { "no" }
         );
         all.push(m);
     }
     println!(
-        "steps/s and ns/sub: fastest of {} samples, stage timer off; µs per stage: stage timer on (it adds ~0.03 µs per stage); build: steps per neighbour-list build",
+        "steps/s and ns/sub: fastest of {} samples, stage timer off; µs per stage: stage timer on (it adds ~0.03 µs per stage); build: steps per neighbour-list build; pairs: listed pairs; near: sub-grains tested against the base; rot: any rotational degree of freedom",
         a.repeats
     );
     if let Some(path) = &a.csv {
