@@ -31,12 +31,14 @@ command -v "$LMP" >/dev/null || { echo "no LAMMPS ($LMP): apt-get install lammps
 
 settle_steps=$(awk -v t="$SETTLE" -v dt="$DT" 'BEGIN{printf "%d", t/dt + 0.5}')
 last=$((settle_steps + STEPS))
+# The neighbour skin ours takes at this dt (run.skin: 0.1 + 15 dt, at most 0.3), for both.
+SKIN=$(awk -v dt="$DT" 'BEGIN{s = 0.1 + 15 * dt; if (s > 0.3) s = 0.3; printf "%.6g", s}')
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 
 lammps_rate() { # input -> steps/s of the timed run
   local log="$tmp/lmp.log"
   (cd "$here" && "$LMP" -in "$1" -log none -screen "$log" -var dt "$DT" -var settle "$settle_steps" \
-     -var steps "$STEPS" -var wallk "$WALLK") >/dev/null 2>&1 || { echo "LAMMPS $1 failed:" >&2; tail -5 "$log" >&2; exit 1; }
+     -var steps "$STEPS" -var wallk "$WALLK" -var skin "$SKIN") >/dev/null 2>&1 || { echo "LAMMPS $1 failed:" >&2; tail -5 "$log" >&2; exit 1; }
   if grep -q "ERROR" "$log"; then echo "LAMMPS $1: $(grep ERROR "$log" | head -1)" >&2; exit 1; fi
   local loop; loop=$(grep "^Loop time of" "$log" | tail -1)
   local n; n=$(awk '{print $9}' <<<"$loop")
@@ -58,7 +60,7 @@ ours_rate() { # scene -> steps/s of the timed sample
 
 echo "machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'); load: $(cut -d' ' -f1-3 /proc/loadavg)"
 export OMP_NUM_THREADS=1 RAYON_NUM_THREADS=1
-echo "dt $DT, $STEPS timed steps after $SETTLE time units, LAMMPS wall spring $WALLK, $ROUNDS rounds, one thread each"
+echo "dt $DT, $STEPS timed steps after $SETTLE time units, skin $SKIN, LAMMPS wall spring $WALLK, $ROUNDS rounds, one thread each"
 printf "%-8s %5s %12s %12s %7s\n" case round lammps_st/s ours_st/s ratio
 for case in mono dimer; do
   case $case in mono) scene=flat-200-monomers.toml ;; dimer) scene=flat-100-dimers.toml ;; esac
