@@ -36,6 +36,13 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
 ];
 
+/// A linear-axis tick label: up to 3 decimals, trailing zeros dropped (250, 0.5, 0.125).
+fn tick(v: f64) -> String {
+    let s = format!("{v:.3}");
+    let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
+    if s == "-0" { "0".into() } else { s }
+}
+
 fn range(vals: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     let v: Vec<f64> = vals.filter(|x| x.is_finite() && (!log || *x > 0.0)).collect();
     if v.is_empty() {
@@ -68,8 +75,8 @@ where
     macro_rules! body {
         ($chart:expr) => {{
             let mut chart = $chart;
-            let fx = |v: &f64| if p.log_x { format!("{v:.0e}") } else { format!("{v:.3}") };
-            let fy = |v: &f64| if p.log_y { format!("{v:.0e}") } else { format!("{v:.3}") };
+            let fx = |v: &f64| if p.log_x { format!("{v:.0e}") } else { tick(*v) };
+            let fy = |v: &f64| if p.log_y { format!("{v:.0e}") } else { tick(*v) };
             chart
                 .configure_mesh()
                 .x_desc(p.x_label.as_str())
@@ -233,4 +240,16 @@ pub fn svg_heatmaps(path: &Path, title: &str, maps: &[Heatmap], cols: usize, pan
         root.present().map_err(|e| Error::io(path, e))?;
     }
     std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn tick_labels_drop_trailing_zeros() {
+        assert_eq!(super::tick(250.0), "250");
+        assert_eq!(super::tick(0.5), "0.5");
+        assert_eq!(super::tick(0.125), "0.125");
+        assert_eq!(super::tick(-0.0001), "0");
+        assert_eq!(super::tick(1000.0), "1000");
+    }
 }
