@@ -19,7 +19,8 @@
 //! | `events/notes` | `TextLog`: annotations of a guided tour ([`RerunSink::with_notes`]) | at their times |
 //!
 //! Frames are batched: every [`RerunSink::batch`] frames one columnar chunk per entity
-//! (`send_columns`), so the per-frame cost is copying the positions.
+//! (`send_columns`), built on a writer thread of the sink's own (the events' text too), so
+//! the per-frame cost in the simulation's loop is copying the positions.
 
 use super::{Frame, Sink, StaticScene};
 use crate::error::{Error, Result};
@@ -94,11 +95,27 @@ pub struct RerunSink {
     drift: Vec<Vec<f64>>,
     drift_mean: Vec<Vec<f64>>,
     // Buffered events.
-    ev_steps: Vec<i64>,
-    ev_secs: Vec<f64>,
-    ev_text: Vec<String>,
-    ev_level: Vec<&'static str>,
+    events: Vec<Event>,
     notes: Vec<(f64, String)>,
+    /// The writer thread: full batches go to it, so that building Arrow columns (and the
+    /// events' text) runs beside the simulation instead of in its loop.
+    tx: Option<std::sync::mpsc::SyncSender<Batch>>,
+    worker: Option<std::thread::JoinHandle<std::result::Result<(), String>>>,
+}
+
+/// Frames, drift samples and events taken from the sink's buffers, for the writer thread.
+struct Batch {
+    steps: Vec<i64>,
+    secs: Vec<f64>,
+    positions: Vec<[f32; 2]>,
+    bonds: Vec<Vec<[f32; 2]>>,
+    bonds_per_frame: usize,
+    base: Vec<[f32; 3]>,
+    drift_steps: Vec<i64>,
+    drift_secs: Vec<f64>,
+    drift: Vec<Vec<f64>>,
+    drift_mean: Vec<Vec<f64>>,
+    events: Vec<Event>,
 }
 
 impl RerunSink {
@@ -120,11 +137,10 @@ impl RerunSink {
             drift_secs: Vec::new(),
             drift: Vec::new(),
             drift_mean: Vec::new(),
-            ev_steps: Vec::new(),
-            ev_secs: Vec::new(),
-            ev_text: Vec::new(),
-            ev_level: Vec::new(),
+            events: Vec::new(),
             notes: Vec::new(),
+            tx: None,
+            worker: None,
         }
     }
 
@@ -250,44 +266,73 @@ impl RerunSink {
         Ok(())
     }
 
-    fn flush_frames(&mut self) -> rerun::RecordingStreamResult<()> {
-        if !self.steps.is_empty() {
-            let rec = self.rec.clone().expect("begin() called");
-            let n = self.steps.len();
-            let subs = self.positions.len() / n;
-            let times = Self::time_columns(&self.steps, &self.secs);
+    /// Hand the buffered frames, drift samples and events to the writer thread (which
+    /// blocks this one only when two batches are already waiting).
+    fn flush_frames(&mut self) -> std::result::Result<(), String> {
+        if self.steps.is_empty() && self.drift_steps.is_empty() && self.events.is_empty() {
+            return Ok(());
+        }
+        let ns = self.names.len();
+        let batch = Batch {
+            steps: std::mem::take(&mut self.steps),
+            secs: std::mem::take(&mut self.secs),
+            positions: std::mem::take(&mut self.positions),
+            bonds: std::mem::take(&mut self.bonds),
+            bonds_per_frame: self.bonds_per_frame,
+            base: std::mem::take(&mut self.base),
+            drift_steps: std::mem::take(&mut self.drift_steps),
+            drift_secs: std::mem::take(&mut self.drift_secs),
+            drift: std::mem::replace(&mut self.drift, vec![Vec::new(); ns]),
+            drift_mean: std::mem::replace(&mut self.drift_mean, vec![Vec::new(); ns]),
+            events: std::mem::take(&mut self.events),
+        };
+        let tx = self.tx.as_ref().expect("begin() called");
+        if tx.send(batch).is_err() {
+            // The writer stopped on an error: report it.
+            return Err(self.join_worker().err().unwrap_or_else(|| "the writer thread stopped".into()));
+        }
+        Ok(())
+    }
+
+    /// Close the channel and wait for the writer thread; its first error, if any.
+    fn join_worker(&mut self) -> std::result::Result<(), String> {
+        self.tx = None;
+        match self.worker.take() {
+            Some(h) => h.join().unwrap_or_else(|_| Err("the writer thread panicked".into())),
+            None => Ok(()),
+        }
+    }
+
+    /// Log one batch as columnar chunks (on the writer thread).
+    fn send_batch(rec: &RecordingStream, names: &[String], mut b: Batch) -> rerun::RecordingStreamResult<()> {
+        if !b.steps.is_empty() {
+            let n = b.steps.len();
+            let subs = b.positions.len() / n;
+            let times = Self::time_columns(&b.steps, &b.secs);
             rec.send_columns(
                 "world/subgrains",
                 times.clone(),
-                Points2D::update_fields()
-                    .with_positions(self.positions.iter().copied())
-                    .columns(std::iter::repeat_n(subs, n))?,
+                Points2D::update_fields().with_positions(b.positions.iter().copied()).columns(std::iter::repeat_n(subs, n))?,
             )?;
-            if self.bonds_per_frame > 0 {
+            if b.bonds_per_frame > 0 {
                 rec.send_columns(
                     "world/bonds",
                     times.clone(),
                     LineStrips2D::update_fields()
-                        .with_strips(std::mem::take(&mut self.bonds))
-                        .columns(std::iter::repeat_n(self.bonds_per_frame, n))?,
+                        .with_strips(std::mem::take(&mut b.bonds))
+                        .columns(std::iter::repeat_n(b.bonds_per_frame, n))?,
                 )?;
             }
             rec.send_columns(
                 "world/base",
                 times,
-                Transform3D::update_fields().with_many_translation(self.base.iter().copied()).columns_of_unit_batches()?,
+                Transform3D::update_fields().with_many_translation(b.base.iter().copied()).columns_of_unit_batches()?,
             )?;
-            self.steps.clear();
-            self.secs.clear();
-            self.positions.clear();
-            self.bonds.clear();
-            self.base.clear();
         }
-        if !self.drift_steps.is_empty() {
-            let rec = self.rec();
-            let times = Self::time_columns(&self.drift_steps, &self.drift_secs);
-            for (k, name) in self.names.iter().enumerate() {
-                for (root, v) in [("plots/drift", &self.drift[k]), ("plots/drift_mean", &self.drift_mean[k])] {
+        if !b.drift_steps.is_empty() {
+            let times = Self::time_columns(&b.drift_steps, &b.drift_secs);
+            for (k, name) in names.iter().enumerate() {
+                for (root, v) in [("plots/drift", &b.drift[k]), ("plots/drift_mean", &b.drift_mean[k])] {
                     rec.send_columns(
                         Self::species_path(root, name),
                         times.clone(),
@@ -295,23 +340,21 @@ impl RerunSink {
                     )?;
                 }
             }
-            self.drift_steps.clear();
-            self.drift_secs.clear();
-            self.drift.iter_mut().chain(self.drift_mean.iter_mut()).for_each(Vec::clear);
         }
-        if !self.ev_steps.is_empty() {
-            let rec = self.rec.clone().expect("begin() called");
-            let times = Self::time_columns(&self.ev_steps, &self.ev_secs);
+        if !b.events.is_empty() {
+            let steps: Vec<i64> = b.events.iter().map(|e| e.step as i64).collect();
+            let secs: Vec<f64> = b.events.iter().map(|e| units::to_seconds(e.time)).collect();
+            let text: Vec<String> = b.events.iter().map(|e| e.describe(names)).collect();
+            let level = b.events.iter().map(|e| match e.kind {
+                EventKind::Launch { .. } => "INFO",
+                EventKind::TipStrike { .. } => "WARN",
+                EventKind::Crossing { .. } => "DEBUG",
+            });
             rec.send_columns(
                 "events",
-                times,
-                TextLog::update_fields()
-                    .with_many_text(std::mem::take(&mut self.ev_text))
-                    .with_many_level(std::mem::take(&mut self.ev_level))
-                    .columns_of_unit_batches()?,
+                Self::time_columns(&steps, &secs),
+                TextLog::update_fields().with_many_text(text).with_many_level(level).columns_of_unit_batches()?,
             )?;
-            self.ev_steps.clear();
-            self.ev_secs.clear();
         }
         Ok(())
     }
@@ -359,6 +402,19 @@ impl Sink for RerunSink {
                 .map_err(|e| err(&path, e))?;
         }
         self.scene = Some(scene.clone());
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(2);
+        let (rec, names) = (self.rec().clone(), self.names.clone());
+        let worker = std::thread::Builder::new()
+            .name("rrd-writer".into())
+            .spawn(move || {
+                for b in rx {
+                    Self::send_batch(&rec, &names, b).map_err(|e| e.to_string())?;
+                }
+                Ok(())
+            })
+            .map_err(|e| err(&path, e))?;
+        self.tx = Some(tx);
+        self.worker = Some(worker);
         Ok(())
     }
 
@@ -391,16 +447,7 @@ impl Sink for RerunSink {
     }
 
     fn events(&mut self, events: &[Event]) -> Result<()> {
-        for e in events {
-            self.ev_steps.push(e.step as i64);
-            self.ev_secs.push(units::to_seconds(e.time));
-            self.ev_text.push(e.describe(&self.names));
-            self.ev_level.push(match e.kind {
-                EventKind::Launch { .. } => "INFO",
-                EventKind::TipStrike { .. } => "WARN",
-                EventKind::Crossing { .. } => "DEBUG",
-            });
-        }
+        self.events.extend_from_slice(events);
         Ok(())
     }
 
@@ -427,6 +474,7 @@ impl Sink for RerunSink {
         let path = self.path.clone();
         if self.rec.is_some() {
             self.flush_frames().map_err(|e| err(&path, e))?;
+            self.join_worker().map_err(|e| err(&path, e))?;
             let rec = self.rec.take().unwrap();
             rec.flush_blocking().map_err(|e| err(&path, e))?;
             // Dropping the last handle joins rerun's file writer: the file is complete.
