@@ -61,6 +61,18 @@ pub enum Command {
 }
 
 /// Parse the arguments and run; returns the process exit code.
+/// What `ratchet` (and `cargo run --release`) runs with no subcommand: the default scene into
+/// out/<scene>/, with its recording out/<scene>/<scene>.rrd when rerun is built in.
+fn default_run() -> run::RunArgs {
+    #[cfg(feature = "rerun")]
+    {
+        let name = crate::scene::default_scene_name();
+        run::RunArgs { rrd: Some(std::path::PathBuf::from("out").join(name).join(format!("{name}.rrd"))), ..Default::default() }
+    }
+    #[cfg(not(feature = "rerun"))]
+    run::RunArgs::default()
+}
+
 pub fn main_with_args(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32 {
     let cli = match Cli::try_parse_from(args) {
         Ok(c) => c,
@@ -89,7 +101,7 @@ pub fn main_with_args(args: impl IntoIterator<Item = std::ffi::OsString>) -> i32
         }
     };
     let result = match cli.command {
-        None => run::execute(run::RunArgs::default()),
+        None => run::execute(default_run()),
         Some(Command::Run(a)) => run::execute(a),
         Some(Command::Scenes(a)) => scenes::execute(a),
         Some(Command::Events(a)) => events::execute(a),
