@@ -79,12 +79,11 @@ pub fn run_all(cases: &[Case]) -> Result<Vec<(f64, f64)>> {
             jobs.push((i, s));
         }
     }
-    let runs: Vec<(usize, (f64, f64))> = jobs.par_iter().map(|(i, s)| Ok((*i, sweep::run_one(s)?.v[0]))).collect::<Result<_>>()?;
+    let runs: Vec<(usize, sweep::RunResult)> = jobs.par_iter().map(|(i, s)| Ok((*i, sweep::run_one(s)?))).collect::<Result<_>>()?;
     Ok((0..cases.len())
         .map(|i| {
-            let mine: Vec<(f64, f64)> = runs.iter().filter(|r| r.0 == i).map(|r| r.1).collect();
-            let k = mine.len() as f64;
-            (mine.iter().map(|r| r.0).sum::<f64>() / k, mine.iter().map(|r| r.1 * r.1).sum::<f64>().sqrt() / k)
+            let mine: Vec<sweep::RunResult> = runs.iter().filter(|r| r.0 == i).map(|r| r.1.clone()).collect();
+            sweep::combine(&mine).0[0]
         })
         .collect())
 }

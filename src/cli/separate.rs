@@ -94,16 +94,20 @@ pub fn execute(a: SeparateArgs) -> Result<()> {
     }
     let mut csv = head + "\n";
     let times: Vec<f64> = runs[0].samples.iter().map(|s| s.0).collect();
-    let total = |i: usize| -> Vec<[u64; 2]> {
-        let mut c = vec![[0u64; 2]; ns];
-        for r in &runs {
-            for (sp, e) in r.samples[i].1.iter().enumerate() {
-                c[sp][0] += e[0];
-                c[sp][1] += e[1];
+    // Counts per species and end at every sample time, added over the runs.
+    let totals: Vec<Vec<[u64; 2]>> = (0..times.len())
+        .map(|i| {
+            let mut c = vec![[0u64; 2]; ns];
+            for r in &runs {
+                for (sp, e) in r.samples[i].1.iter().enumerate() {
+                    c[sp][0] += e[0];
+                    c[sp][1] += e[1];
+                }
             }
-        }
-        c
-    };
+            c
+        })
+        .collect();
+    let total = |i: usize| &totals[i];
     let frac = |c: &[[u64; 2]], sp: usize, end: usize| {
         let all: u64 = c.iter().map(|e| e[end]).sum();
         if all == 0 { f64::NAN } else { c[sp][end] as f64 / all as f64 }
@@ -111,11 +115,11 @@ pub fn execute(a: SeparateArgs) -> Result<()> {
     for (i, t) in times.iter().enumerate() {
         let c = total(i);
         let _ = write!(csv, "{t}");
-        for e in &c {
+        for e in c.iter() {
             let _ = write!(csv, ",{},{}", e[0], e[1]);
         }
         for sp in 0..ns {
-            let _ = write!(csv, ",{:.4},{:.4}", frac(&c, sp, 0), frac(&c, sp, 1));
+            let _ = write!(csv, ",{:.4},{:.4}", frac(c, sp, 0), frac(c, sp, 1));
         }
         csv.push('\n');
     }
@@ -126,7 +130,7 @@ pub fn execute(a: SeparateArgs) -> Result<()> {
     for (sp, n) in names.iter().enumerate() {
         for (end, side) in ["left", "right"].iter().enumerate() {
             counts.push(Series { name: format!("{n}s at the {side} end"), points: times.iter().enumerate().map(|(i, &t)| (t, total(i)[sp][end] as f64)).collect(), err: vec![] });
-            let pts: Vec<(f64, f64)> = times.iter().enumerate().map(|(i, &t)| (t, frac(&total(i), sp, end))).filter(|p| p.1.is_finite()).collect();
+            let pts: Vec<(f64, f64)> = times.iter().enumerate().map(|(i, &t)| (t, frac(total(i), sp, end))).filter(|p| p.1.is_finite()).collect();
             comp.push(Series { name: format!("{n}s among the {side} end's"), points: pts, err: vec![] });
         }
     }
@@ -155,7 +159,7 @@ pub fn execute(a: SeparateArgs) -> Result<()> {
             println!("  {n:<8} left {l:>6}  right {r:>6}  fraction right {f:.3} ± {se:.3}");
         }
         for (end, side) in ["left", "right"].iter().enumerate() {
-            let parts: Vec<String> = (0..ns).map(|sp| format!("{} {:.3}", names[sp], frac(&c, sp, end))).collect();
+            let parts: Vec<String> = (0..ns).map(|sp| format!("{} {:.3}", names[sp], frac(c, sp, end))).collect();
             println!("  {side} end holds: {}", parts.join(", "));
         }
         println!("wrote {}/separation.csv, collected.csv and separation.svg", out.display());
