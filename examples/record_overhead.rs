@@ -1,6 +1,7 @@
 //! Recording overhead, robust to a busy machine: the 200-monomer Table I scene, settled,
 //! stepped N times without and with the recorder at the default stride, alternating the two
-//! R times; prints the fastest and the median of each and their ratios. (The divan bench
+//! R times (and the event detector alone, which the recorder runs); prints the fastest and
+//! the median of each and their ratios. (The divan bench
 //! `cargo bench --bench record` measures the same two loops, one after the other.)
 //!
 //! cargo run --release --example record_overhead [-- STEPS REPEATS]
@@ -36,9 +37,12 @@ fn main() {
     let mut w = World::new(&s).unwrap();
     w.run(50_000).unwrap();
     let path = std::env::temp_dir().join(format!("record-overhead-{}.rrd", std::process::id()));
-    let (mut plain, mut rec) = (Vec::new(), Vec::new());
+    let (mut plain, mut rec, mut ev) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 0..repeats {
         plain.push(run(w.clone(), steps, &mut []));
+        // The event detection alone (the recorder runs the same detector).
+        let mut e = grain_ratchet::observe::events::Events::new(&w);
+        ev.push(run(w.clone(), steps, &mut [&mut e]));
         let t = Instant::now();
         let mut r = Recorder::new(RerunSink::new(&path), RecordOptions::default());
         run(w.clone(), steps, &mut [&mut r]);
@@ -51,9 +55,10 @@ fn main() {
         v.sort_by(f64::total_cmp);
         (v[0], v[v.len() / 2])
     };
-    let ((pf, pm), (rf, rm)) = (stats(&mut plain), stats(&mut rec));
+    let ((pf, pm), (rf, rm), (ef, em)) = (stats(&mut plain), stats(&mut rec), stats(&mut ev));
     println!("{steps} steps x {repeats}, alternating; recording at the default stride (every {} steps):", RecordOptions::default().every);
     println!("  without: fastest {:.1} ms, median {:.1} ms ({:.2} us/step)", pf * 1e3, pm * 1e3, pm / steps as f64 * 1e6);
     println!("  with:    fastest {:.1} ms, median {:.1} ms ({:.2} us/step)", rf * 1e3, rm * 1e3, rm / steps as f64 * 1e6);
+    println!("  events only: fastest {:.1} ms, median {:.1} ms ({:+.1}%, {:+.1}%)", ef * 1e3, em * 1e3, 100.0 * (ef / pf - 1.0), 100.0 * (em / pm - 1.0));
     println!("  overhead: fastest {:+.1}%, median {:+.1}%; file {:.2} MB", 100.0 * (rf / pf - 1.0), 100.0 * (rm / pm - 1.0), size as f64 / 1e6);
 }
