@@ -2,7 +2,7 @@
 # Issue 5's reproduction study, part 1: a sign map of the monomer, dimer and trimer drift over
 # amplitude × frequency for every reading of the model (docs/REPRODUCTION.md).
 # Usage: scripts/signmaps.sh [OUT_DIR] [extra ratchet signmap options]
-# About 2 minutes per reading on 2 cores with the defaults (6 × 7 cells × 3 species × 2 seeds
+# About 2.5 minutes per reading on 2 cores (five readings in 13 minutes, idle) with the defaults (6 × 7 cells × 3 species × 2 seeds
 # × 1000 time units).
 set -euo pipefail
 cd "$(dirname "$0")/.."
