@@ -1,8 +1,9 @@
 //! Recording overhead, robust to a busy machine: the 200-monomer Table I scene, settled,
 //! stepped N times without and with the recorder at the default stride, alternating the two
-//! R times (and the event detector alone, which the recorder runs); prints the fastest and
-//! the median of each and their ratios. (The divan bench
-//! `cargo bench --bench record` measures the same two loops, one after the other.)
+//! R times (and the event detector alone, which the recorder runs, and the recorder into its
+//! in-memory sink, without rerun); prints the fastest and the median of each and their
+//! ratios. (The divan bench `cargo bench --bench record` measures the first two loops, one
+//! after the other.)
 //!
 //! cargo run --release --example record_overhead [-- STEPS REPEATS]
 
@@ -37,12 +38,18 @@ fn main() {
     let mut w = World::new(&s).unwrap();
     w.run(50_000).unwrap();
     let path = std::env::temp_dir().join(format!("record-overhead-{}.rrd", std::process::id()));
-    let (mut plain, mut rec, mut ev) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut plain, mut rec, mut ev, mut ms) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for _ in 0..repeats {
         plain.push(run(w.clone(), steps, &mut []));
         // The event detection alone (the recorder runs the same detector).
         let mut e = grain_ratchet::observe::events::Events::new(&w);
         ev.push(run(w.clone(), steps, &mut [&mut e]));
+        // The recorder without rerun: its in-memory sink (which keeps a copy of the last frame).
+        let t = Instant::now();
+        let mut m = Recorder::new(grain_ratchet::record::MemorySink::default(), RecordOptions::default());
+        run(w.clone(), steps, &mut [&mut m]);
+        m.finish().unwrap();
+        ms.push(t.elapsed().as_secs_f64());
         let t = Instant::now();
         let mut r = Recorder::new(RerunSink::new(&path), RecordOptions::default());
         run(w.clone(), steps, &mut [&mut r]);
@@ -60,5 +67,7 @@ fn main() {
     println!("  without: fastest {:.1} ms, median {:.1} ms ({:.2} us/step)", pf * 1e3, pm * 1e3, pm / steps as f64 * 1e6);
     println!("  with:    fastest {:.1} ms, median {:.1} ms ({:.2} us/step)", rf * 1e3, rm * 1e3, rm / steps as f64 * 1e6);
     println!("  events only: fastest {:.1} ms, median {:.1} ms ({:+.1}%, {:+.1}%)", ef * 1e3, em * 1e3, 100.0 * (ef / pf - 1.0), 100.0 * (em / pm - 1.0));
+    let (mf, mm) = stats(&mut ms);
+    println!("  recorder into memory, no rerun: fastest {:.1} ms, median {:.1} ms ({:+.1}%, {:+.1}%)", mf * 1e3, mm * 1e3, 100.0 * (mf / pf - 1.0), 100.0 * (mm / pm - 1.0));
     println!("  overhead: fastest {:+.1}%, median {:+.1}%; file {:.2} MB", 100.0 * (rf / pf - 1.0), 100.0 * (rm / pm - 1.0), size as f64 / 1e6);
 }
