@@ -42,6 +42,16 @@ pub fn apply(scene: &Scene, name: &str) -> Result<Scene> {
     Ok(s)
 }
 
+/// A scene under a reading, then the command line's `--set PATH=VALUE` assignments in order
+/// (what every analysis command with `--reading` and `--set` does first).
+pub fn prepare(scene: &Scene, name: &str, sets: &[(String, SetValue)]) -> Result<Scene> {
+    let mut s = apply(scene, name)?;
+    for (p, v) in sets {
+        s = set_value(&s, p, v.clone(), "--set")?;
+    }
+    Ok(s)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

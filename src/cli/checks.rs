@@ -5,7 +5,7 @@
 use crate::analysis::checks::{self, Case, agree};
 use crate::analysis::golden::class;
 use crate::analysis::readings;
-use crate::analysis::sweep::{Point, SetValue, set_value};
+use crate::analysis::sweep::{Point, SetValue};
 use crate::error::{Error, Result};
 use crate::model::grain::species_name;
 use crate::report::plot::{Panel, Series, svg_grid};
@@ -39,10 +39,7 @@ pub struct ChecksArgs {
 
 pub fn execute(a: ChecksArgs) -> Result<()> {
     let prepare = |preset: &str| -> Result<Scene> {
-        let mut s = readings::apply(&Scene::load(preset)?, &a.reading)?;
-        for (p, v) in &a.set {
-            s = set_value(&s, p, v.clone(), "--set")?;
-        }
+        let mut s = readings::prepare(&Scene::load(preset)?, &a.reading, &a.set)?;
         s.run.duration = a.duration;
         s.validate()?;
         Ok(s)

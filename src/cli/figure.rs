@@ -2,7 +2,7 @@
 //! an SVG plot, for any reading of the model.
 
 use crate::analysis::readings;
-use crate::analysis::sweep::{self, Point, SetValue, set_value};
+use crate::analysis::sweep::{self, Point, SetValue};
 use crate::error::{Error, Result};
 use crate::model::grain::species_name;
 use crate::report::plot::{Panel, Series, svg_grid};
@@ -41,10 +41,7 @@ const SPECIES: [(&str, usize, usize); 3] = [("table1-1-monomers", 1, 200), ("tab
 
 pub fn execute(a: FigureArgs) -> Result<()> {
     let prepare = |preset: &str| -> Result<Scene> {
-        let mut s = readings::apply(&Scene::load(preset)?, &a.reading)?;
-        for (p, v) in &a.set {
-            s = set_value(&s, p, v.clone(), "--set")?;
-        }
+        let mut s = readings::prepare(&Scene::load(preset)?, &a.reading, &a.set)?;
         s.run.duration = a.duration;
         s.validate()?;
         Ok(s)

@@ -4,7 +4,7 @@
 
 use crate::analysis::readings;
 use crate::analysis::separation::{self, Separation, SeparationParams};
-use crate::analysis::sweep::{SetValue, set_value};
+use crate::analysis::sweep::SetValue;
 use crate::error::{Error, Result};
 use crate::model::grain::species_name;
 use crate::report::plot::{Panel, Series, svg_grid};
@@ -49,10 +49,7 @@ pub struct SeparateArgs {
 }
 
 pub fn execute(a: SeparateArgs) -> Result<()> {
-    let mut scene = readings::apply(&Scene::load(&a.scene)?, &a.reading)?;
-    for (p, v) in &a.set {
-        scene = set_value(&scene, p, v.clone(), "--set")?;
-    }
+    let mut scene = readings::prepare(&Scene::load(&a.scene)?, &a.reading, &a.set)?;
     scene.run.duration = a.duration;
     scene.validate()?;
     let p = SeparationParams { width: a.width, feed_width: a.feed_width, margin: a.margin, ..Default::default() };

@@ -3,7 +3,7 @@
 
 use crate::analysis::readings;
 use crate::analysis::signmap::{self, Cell};
-use crate::analysis::sweep::{SetValue, set_value};
+use crate::analysis::sweep::SetValue;
 use crate::error::{Error, Result};
 use crate::model::grain::species_name;
 use crate::report::plot::{Heatmap, svg_heatmaps};
@@ -60,13 +60,7 @@ pub fn execute(a: SignmapArgs) -> Result<()> {
             return Err(Error::input("--species", n, "1, 2 or 3"));
         }
     }
-    let reading = |s: &crate::scene::Scene| {
-        let mut s = readings::apply(s, &a.reading)?;
-        for (p, v) in &a.set {
-            s = set_value(&s, p, v.clone(), "--set")?;
-        }
-        Ok(s)
-    };
+    let reading = |s: &crate::scene::Scene| readings::prepare(s, &a.reading, &a.set);
     reading(&crate::scene::preset("table1-1-monomers").expect("preset"))?;
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("signmap-{}", a.reading)));
     std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;

@@ -54,10 +54,7 @@ pub fn table1_scenes(
         .iter()
         .enumerate()
         .map(|(i, row)| {
-            let mut s = crate::analysis::readings::apply(&Scene::load(row.preset)?, reading)?;
-            for (p, v) in set {
-                s = crate::analysis::sweep::set_value(&s, p, v.clone(), "--set")?;
-            }
+            let mut s = crate::analysis::readings::prepare(&Scene::load(row.preset)?, reading, set)?;
             if let Some(dt) = dt {
                 s.run.dt = dt;
             }
