@@ -82,20 +82,8 @@ pub struct RerunSink {
     pub batch: usize,
     scene: Option<StaticScene>,
     names: Vec<String>,
-    // Buffered frames.
-    steps: Vec<i64>,
-    secs: Vec<f64>,
-    positions: Vec<[f32; 2]>,
-    bonds: Vec<Vec<[f32; 2]>>,
-    bonds_per_frame: usize,
-    base: Vec<[f32; 3]>,
-    // Buffered drift samples (frames after the first).
-    drift_steps: Vec<i64>,
-    drift_secs: Vec<f64>,
-    drift: Vec<Vec<f64>>,
-    drift_mean: Vec<Vec<f64>>,
-    // Buffered events.
-    events: Vec<Event>,
+    /// Frames, drift samples and events not yet handed to the writer thread.
+    buf: Batch,
     notes: Vec<(f64, String)>,
     /// The writer thread: full batches go to it, so that building Arrow columns (and the
     /// events' text) runs beside the simulation instead of in its loop.
@@ -103,7 +91,9 @@ pub struct RerunSink {
     worker: Option<std::thread::JoinHandle<std::result::Result<(), String>>>,
 }
 
-/// Frames, drift samples and events taken from the sink's buffers, for the writer thread.
+/// Buffered frames, drift samples (frames after the first) and events, handed to the
+/// writer thread as one batch.
+#[derive(Default)]
 struct Batch {
     steps: Vec<i64>,
     secs: Vec<f64>,
@@ -118,6 +108,13 @@ struct Batch {
     events: Vec<Event>,
 }
 
+impl Batch {
+    /// An empty batch for `species` species and `bonds_per_frame` bonded grains.
+    fn empty(species: usize, bonds_per_frame: usize) -> Self {
+        Batch { drift: vec![Vec::new(); species], drift_mean: vec![Vec::new(); species], bonds_per_frame, ..Default::default() }
+    }
+}
+
 impl RerunSink {
     /// A sink that will write `path` (created on [`Sink::begin`]).
     pub fn new(path: impl Into<PathBuf>) -> Self {
@@ -127,17 +124,7 @@ impl RerunSink {
             batch: 0,
             scene: None,
             names: Vec::new(),
-            steps: Vec::new(),
-            secs: Vec::new(),
-            positions: Vec::new(),
-            bonds: Vec::new(),
-            bonds_per_frame: 0,
-            base: Vec::new(),
-            drift_steps: Vec::new(),
-            drift_secs: Vec::new(),
-            drift: Vec::new(),
-            drift_mean: Vec::new(),
-            events: Vec::new(),
+            buf: Batch::default(),
             notes: Vec::new(),
             tx: None,
             worker: None,
@@ -269,23 +256,12 @@ impl RerunSink {
     /// Hand the buffered frames, drift samples and events to the writer thread (which
     /// blocks this one only when two batches are already waiting).
     fn flush_frames(&mut self) -> std::result::Result<(), String> {
-        if self.steps.is_empty() && self.drift_steps.is_empty() && self.events.is_empty() {
+        let b = &self.buf;
+        if b.steps.is_empty() && b.drift_steps.is_empty() && b.events.is_empty() {
             return Ok(());
         }
-        let ns = self.names.len();
-        let batch = Batch {
-            steps: std::mem::take(&mut self.steps),
-            secs: std::mem::take(&mut self.secs),
-            positions: std::mem::take(&mut self.positions),
-            bonds: std::mem::take(&mut self.bonds),
-            bonds_per_frame: self.bonds_per_frame,
-            base: std::mem::take(&mut self.base),
-            drift_steps: std::mem::take(&mut self.drift_steps),
-            drift_secs: std::mem::take(&mut self.drift_secs),
-            drift: std::mem::replace(&mut self.drift, vec![Vec::new(); ns]),
-            drift_mean: std::mem::replace(&mut self.drift_mean, vec![Vec::new(); ns]),
-            events: std::mem::take(&mut self.events),
-        };
+        let fresh = Batch::empty(self.names.len(), b.bonds_per_frame);
+        let batch = std::mem::replace(&mut self.buf, fresh);
         let tx = self.tx.as_ref().expect("begin() called");
         if tx.send(batch).is_err() {
             // The writer stopped on an error: report it.
@@ -378,9 +354,7 @@ impl Sink for RerunSink {
             .map_err(|e| err(&path, e))?;
         self.rec = Some(rec);
         self.names = scene.species_names();
-        self.drift = vec![Vec::new(); self.names.len()];
-        self.drift_mean = vec![Vec::new(); self.names.len()];
-        self.bonds_per_frame = scene.grain_n.iter().filter(|&&n| n > 1).count();
+        self.buf = Batch::empty(self.names.len(), scene.grain_n.iter().filter(|&&n| n > 1).count());
         if self.batch == 0 {
             self.batch = batch_for(scene.sub_species.len());
         }
@@ -420,26 +394,26 @@ impl Sink for RerunSink {
 
     fn frame(&mut self, f: &Frame) -> Result<()> {
         let scene = self.scene.as_ref().expect("begin() called");
-        self.steps.push(f.step as i64);
+        self.buf.steps.push(f.step as i64);
         let secs = units::to_seconds(f.time);
-        self.secs.push(secs);
-        self.positions.extend(f.subs.iter().map(|p| [p.x as f32, -p.y as f32]));
+        self.buf.secs.push(secs);
+        self.buf.positions.extend(f.subs.iter().map(|p| [p.x as f32, -p.y as f32]));
         for (g, &n) in scene.grain_n.iter().enumerate() {
             if n > 1 {
                 let a = scene.grain_first[g] as usize;
-                self.bonds.push(f.subs[a..a + n as usize].iter().map(|p| [p.x as f32, -p.y as f32]).collect());
+                self.buf.bonds.push(f.subs[a..a + n as usize].iter().map(|p| [p.x as f32, -p.y as f32]).collect());
             }
         }
-        self.base.push([0.0, -f.base_y as f32, 0.0]);
+        self.buf.base.push([0.0, -f.base_y as f32, 0.0]);
         if !f.drift.is_empty() {
-            self.drift_steps.push(f.step as i64);
-            self.drift_secs.push(secs);
+            self.buf.drift_steps.push(f.step as i64);
+            self.buf.drift_secs.push(secs);
             for k in 0..self.names.len() {
-                self.drift[k].push(f.drift[k]);
-                self.drift_mean[k].push(f.drift_mean[k]);
+                self.buf.drift[k].push(f.drift[k]);
+                self.buf.drift_mean[k].push(f.drift_mean[k]);
             }
         }
-        if self.steps.len() >= self.batch {
+        if self.buf.steps.len() >= self.batch {
             let path = self.path.clone();
             self.flush_frames().map_err(|e| err(&path, e))?;
         }
@@ -447,7 +421,7 @@ impl Sink for RerunSink {
     }
 
     fn events(&mut self, events: &[Event]) -> Result<()> {
-        self.events.extend_from_slice(events);
+        self.buf.events.extend_from_slice(events);
         Ok(())
     }
 
