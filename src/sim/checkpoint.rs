@@ -26,7 +26,22 @@ use crate::persist_fields;
 use crate::scene::Scene;
 
 persist_fields!(Mem { active, d, vn, damp });
-persist_fields!(BaseSlot { n, keys, mem });
+// A slot's entries past `n` are leftovers of earlier steps (the base stage writes slots in
+// place): written as zeros, so that the bytes (and the contact hash) are the state's alone.
+impl crate::persist::Persist for BaseSlot {
+    fn put(&self, e: &mut crate::persist::Enc) {
+        let n = (self.n as usize).min(self.keys.len());
+        let mut canon = BaseSlot { n: self.n, ..Default::default() };
+        canon.keys[..n].copy_from_slice(&self.keys[..n]);
+        canon.mem[..n].copy_from_slice(&self.mem[..n]);
+        e.put(&canon.n);
+        e.put(&canon.keys);
+        e.put(&canon.mem);
+    }
+    fn get(d: &mut crate::persist::Dec) -> crate::persist::DecResult<Self> {
+        Ok(BaseSlot { n: d.get()?, keys: d.get()?, mem: d.get()? })
+    }
+}
 persist_fields!(Gear5 { b, c, d });
 
 /// Hashes of the parts of the state, so that a failed determinism check names what diverged.
@@ -217,6 +232,8 @@ impl World {
         }
         d.into(&mut w.base_mem)?;
         check_len("the base contact memory", w.base_mem.len(), ns)?;
+        w.base_next.clear();
+        w.base_next.resize(ns, Default::default());
         d.into(&mut w.impulses)?;
         (w.min_base_distance, w.deepest_sub, w.leak_depth, w.backstops) = d.get()?;
         if w.deepest_sub as usize >= ns.max(1) {

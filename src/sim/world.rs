@@ -177,6 +177,10 @@ pub struct World {
     contact_point: bool,
     pub(crate) pair_mem: Vec<Mem>,
     pub(crate) base_mem: Vec<BaseSlot>,
+    /// This step's base contacts while the base stage runs (then swapped with `base_mem`):
+    /// written in place, so that no slot is built on the stack and copied. Slots of
+    /// sub-grains not in `near_base` are empty in both (cleared at every rebuild).
+    pub(crate) base_next: Vec<BaseSlot>,
     /// Some impulse was recorded this step.
     pub(crate) impulses: bool,
     /// Scratch of the pair-memory remap at neighbour-list rebuilds.
@@ -273,6 +277,7 @@ impl World {
             contact_point: scene.model.shear_at == ShearAt::Contact,
             pair_mem: Vec::new(),
             base_mem: vec![BaseSlot::default(); ns],
+            base_next: vec![BaseSlot::default(); ns],
             impulses: false,
             remap: Remap::default(),
             pair_hits: Vec::new(),
@@ -313,6 +318,7 @@ impl World {
         let f = gr.first[g] as usize;
         for q in f..f + gr.n[g] as usize {
             self.base_mem[q] = BaseSlot::default();
+            self.base_next[q] = BaseSlot::default();
         }
     }
 
@@ -628,6 +634,11 @@ impl World {
         for k in 0..self.subs.len() {
             if self.subs.y[k] < lim {
                 self.near_base.push(k as u32);
+            } else {
+                // Not tested against the base until the next rebuild. (A sub-grain in
+                // contact at the last step lies below A + reach < lim: nothing is lost.)
+                self.base_mem[k].n = 0;
+                self.base_next[k].n = 0;
             }
         }
         Ok(())
@@ -832,9 +843,11 @@ impl World {
             let k = k as usize;
             let yr = s.y[k] - drive.y;
             if yr >= reach {
-                if ec && self.base_mem[k].n > 0 {
-                    let prev = std::mem::take(&mut self.base_mem[k]);
-                    any_kick |= base_events(&prev, &BaseSlot::default(), k, s, event_range, pair.range, dt);
+                if ec {
+                    if self.base_mem[k].n > 0 {
+                        any_kick |= base_events(&self.base_mem[k], &BaseSlot::default(), k, s, event_range, pair.range, dt);
+                    }
+                    self.base_next[k].n = 0;
                 }
                 continue;
             }
@@ -843,7 +856,8 @@ impl World {
             let spin = if contact_point { g.pomega[s.grain[k] as usize] } else { 0.0 };
             let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
             let mut touched = false;
-            let mut cur = BaseSlot::default();
+            let cur = &mut self.base_next[k];
+            cur.n = 0;
             prof.for_each_contact(x, yr, face_range, |c| {
                 let (tx, ty) = (-c.ny, c.nx);
                 // Velocity of the sub-grain's surface at the contact point (the face) when the
@@ -933,12 +947,14 @@ impl World {
                 s.tq[k] += tq;
             }
             if ec && (cur.n > 0 || self.base_mem[k].n > 0) {
-                let prev = std::mem::replace(&mut self.base_mem[k], cur);
-                any_kick |= base_events(&prev, &cur, k, s, event_range, pair.range, dt);
+                any_kick |= base_events(&self.base_mem[k], cur, k, s, event_range, pair.range, dt);
             }
             if track && touched {
                 self.touch.touching[s.grain[k] as usize] = true;
             }
+        }
+        if ec {
+            std::mem::swap(&mut self.base_mem, &mut self.base_next);
         }
         self.impulses |= any_kick;
         self.min_base_distance = min_s;
