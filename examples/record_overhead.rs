@@ -56,6 +56,10 @@ fn main() {
         r.finish().unwrap();
         rec.push(t.elapsed().as_secs_f64());
     }
+    // Each round runs its loops back to back: the ratio within a round is robust to the
+    // machine's speed drifting between rounds.
+    let mut ratios: Vec<f64> = rec.iter().zip(&plain).map(|(r, p)| r / p).collect();
+    ratios.sort_by(f64::total_cmp);
     let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
     std::fs::remove_file(&path).ok();
     let stats = |v: &mut Vec<f64>| {
@@ -70,4 +74,10 @@ fn main() {
     let (mf, mm) = stats(&mut ms);
     println!("  recorder into memory, no rerun: fastest {:.1} ms, median {:.1} ms ({:+.1}%, {:+.1}%)", mf * 1e3, mm * 1e3, 100.0 * (mf / pf - 1.0), 100.0 * (mm / pm - 1.0));
     println!("  overhead: fastest {:+.1}%, median {:+.1}%; file {:.2} MB", 100.0 * (rf / pf - 1.0), 100.0 * (rm / pm - 1.0), size as f64 / 1e6);
+    println!(
+        "  per round (recorded / plain, same round): median {:+.1}%, lower quartile {:+.1}%, upper quartile {:+.1}%",
+        100.0 * (ratios[ratios.len() / 2] - 1.0),
+        100.0 * (ratios[ratios.len() / 4] - 1.0),
+        100.0 * (ratios[(3 * ratios.len()) / 4] - 1.0)
+    );
 }

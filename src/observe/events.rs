@@ -75,17 +75,21 @@ impl Event {
     /// One line for a log: "t = 12.345 launch grain 3 (dimer) vy = 0.81".
     pub fn describe(&self, species_names: &[String]) -> String {
         let sp = species_names.get(self.species as usize).map(String::as_str).unwrap_or("?");
-        let head = format!("t = {:.3} grain {} ({sp})", self.time, self.grain);
-        match self.kind {
-            EventKind::Launch { vx, vy } => format!("{head}: launch, v = ({vx:+.3}, {vy:+.3})"),
-            EventKind::TipStrike { sub, tip, speed, torque, angular_impulse } => format!(
-                "{head}: sub-grain {sub} strikes tip {tip} at {speed:.3}, peak torque {torque:+.4}, \
+        // One string written in place (this runs for every recorded event).
+        let mut s = String::with_capacity(112);
+        let _ = write!(s, "t = {:.3} grain {} ({sp})", self.time, self.grain);
+        let _ = match self.kind {
+            EventKind::Launch { vx, vy } => write!(s, ": launch, v = ({vx:+.3}, {vy:+.3})"),
+            EventKind::TipStrike { sub, tip, speed, torque, angular_impulse } => write!(
+                s,
+                ": sub-grain {sub} strikes tip {tip} at {speed:.3}, peak torque {torque:+.4}, \
                  angular impulse {angular_impulse:+.4}"
             ),
             EventKind::Crossing { right, tip } => {
-                format!("{head}: crosses tip {tip} to the {}", if right { "right" } else { "left" })
+                write!(s, ": crosses tip {tip} to the {}", if right { "right" } else { "left" })
             }
-        }
+        };
+        s
     }
 }
 
@@ -176,8 +180,18 @@ pub struct Events {
     /// The x range [lo, hi) of each grain's cell (a little narrower, so that no rounding
     /// hides a crossing).
     bounds: Vec<(f64, f64)>,
+    /// The same ranges in the box frame (x wrapped into [0, Λ)) for the periodic image
+    /// `fast_image[g]`, shrunk by [`FAST_MARGIN`]: a pre-filter that needs no conversion of
+    /// the image count (derived from `bounds`, not saved): low ends, high ends, image.
+    fast_lo: Vec<f64>,
+    fast_hi: Vec<f64>,
+    fast_image: Vec<i64>,
     started: bool,
 }
+
+/// How much narrower the box-frame pre-filter range is than `bounds` (far above the rounding
+/// of x + image · Λ, far below any grain's motion in a step).
+const FAST_MARGIN: f64 = 1e-7;
 
 /// The x range of the cell containing x, shrunk by 1e-9 on both sides (a grain found outside
 /// it is looked up with `Profile::cell_of`, which decides).
@@ -215,6 +229,9 @@ impl Events {
             spare: Vec::new(),
             cell: Vec::new(),
             bounds: Vec::new(),
+            fast_lo: Vec::new(),
+            fast_hi: Vec::new(),
+            fast_image: Vec::new(),
             started: false,
         }
     }
@@ -323,15 +340,44 @@ pub fn events_csv(events: &[Event], species_n: &[usize]) -> String {
 impl Events {
     /// Whether some grain has left its cell's x range: a branch-free pass (most checks find
     /// none), before the loop that finds which.
+    /// Conservative: true also when a grain's periodic image changed since its range was
+    /// set, or it is within [`FAST_MARGIN`] of the range's ends (the caller then decides with
+    /// the unwrapped x).
     fn any_outside(&self, world: &World) -> bool {
-        let (g, w) = (&world.grains, world.width());
-        g.x.iter()
-            .zip(&g.image)
-            .zip(&self.bounds)
-            .fold(false, |acc, ((&x, &im), &(lo, hi))| {
-                let x = x + im as f64 * w;
-                acc | (x < lo) | (x >= hi)
-            })
+        let g = &world.grains;
+        let n = g.x.len();
+        if self.fast_lo.len() != n || self.fast_hi.len() != n || self.fast_image.len() != n {
+            return true;
+        }
+        let (x, im, lo, hi, fim) = (&g.x[..n], &g.image[..n], &self.fast_lo[..n], &self.fast_hi[..n], &self.fast_image[..n]);
+        // Integer OR of XORs and of the comparisons' bits: this vectorises on baseline x86-64
+        // (which has no 64-bit integer compare in SIMD).
+        let (mut moved, mut out) = (0u64, 0u64);
+        for k in 0..n {
+            moved |= (im[k] ^ fim[k]) as u64;
+            out |= ((x[k] < lo[k]) | (x[k] >= hi[k])) as u64;
+        }
+        (moved | out) != 0
+    }
+
+    /// Refresh the box-frame pre-filter of grain g from its `bounds` and current image.
+    fn set_fast(&mut self, world: &World, g: usize) {
+        let im = world.grains.image[g];
+        let off = im as f64 * world.width();
+        let (lo, hi) = self.bounds[g];
+        self.fast_lo[g] = lo - off + FAST_MARGIN;
+        self.fast_hi[g] = hi - off - FAST_MARGIN;
+        self.fast_image[g] = im;
+    }
+
+    fn set_all_fast(&mut self, world: &World) {
+        let n = self.bounds.len();
+        self.fast_lo.resize(n, 0.0);
+        self.fast_hi.resize(n, 0.0);
+        self.fast_image.resize(n, 0);
+        for g in 0..n {
+            self.set_fast(world, g);
+        }
     }
 }
 
@@ -351,6 +397,7 @@ impl Observer for Events {
             self.bounds = (0..world.grains.len())
                 .map(|g| cell_range(&world.profile, world.grains.x_unwrapped(g, w)))
                 .collect();
+            self.set_all_fast(world);
         }
         // Launches: only grains whose contact state changed, and the few pending ones.
         let touch = &world.touch.touching;
@@ -439,11 +486,15 @@ impl Observer for Events {
                 let x = world.grains.x_unwrapped(g, w);
                 let (lo, hi) = self.bounds[g];
                 if x >= lo && x < hi {
+                    if world.grains.image[g] != self.fast_image[g] {
+                        self.set_fast(world, g);
+                    }
                     continue;
                 }
                 let c = world.profile.cell_of(x);
                 let old = self.cell[g];
                 self.bounds[g] = cell_range(&world.profile, x);
+                self.set_fast(world, g);
                 if c != old {
                     // Cell k lies between tip k and tip k + 1 (in increasing x).
                     if c > old {
@@ -488,7 +539,13 @@ impl Observer for Events {
             || self.pending.iter().any(|p| p.0 as usize >= ng)
             || self.open.iter().any(|s| s.grain as usize >= ng || s.sub as usize >= nsub)
             || self.list.iter().any(|e| e.grain as usize >= ng || e.species as usize >= self.species_n.len());
-        if bad { Err("event state of another scene".into()) } else { Ok(()) }
+        if bad {
+            return Err("event state of another scene".into());
+        }
+        if self.started {
+            self.set_all_fast(world);
+        }
+        Ok(())
     }
 }
 

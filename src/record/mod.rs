@@ -181,7 +181,8 @@ pub struct Frame {
     pub base_y: f64,
     /// Sub-grain centres (lab frame, x of each grain's centre of mass in [0, Λ)).
     pub subs: Vec<DVec2>,
-    /// Grain centres of mass and angles.
+    /// Grain centres of mass and angles (empty when the sink does not want them,
+    /// [`Sink::wants_poses`]).
     pub grains: Vec<DVec2>,
     pub theta: Vec<f64>,
     /// Per species: mean horizontal velocity since the previous frame (from unwrapped
@@ -200,6 +201,12 @@ impl Frame {
 
     /// Overwrite with the world's current state (keeps the allocations; drift untouched).
     pub fn fill(&mut self, world: &World) {
+        self.fill_with(world, true);
+    }
+
+    /// As [`Frame::fill`]; the grains' centres and angles only if `poses` (a sink that draws
+    /// sub-grains and bonds does not need them, and the copy is per frame).
+    pub fn fill_with(&mut self, world: &World, poses: bool) {
         self.step = world.step;
         self.time = world.time();
         self.base_y = world.drive_now().y;
@@ -207,9 +214,11 @@ impl Frame {
         self.subs.clear();
         self.subs.extend(s.x.iter().zip(&s.y).map(|(&x, &y)| DVec2::new(x, y)));
         self.grains.clear();
-        self.grains.extend(g.x.iter().zip(&g.y).map(|(&x, &y)| DVec2::new(x, y)));
         self.theta.clear();
-        self.theta.extend_from_slice(&g.theta);
+        if poses {
+            self.grains.extend(g.x.iter().zip(&g.y).map(|(&x, &y)| DVec2::new(x, y)));
+            self.theta.extend_from_slice(&g.theta);
+        }
     }
 }
 
@@ -226,6 +235,11 @@ pub trait Sink {
     fn layers(&mut self, step: u64, time: f64, layers: &LayerBlock) -> Result<()>;
     /// Flush and close.
     fn finish(&mut self) -> Result<()>;
+    /// Whether frames must carry the grains' centres and angles ([`Frame::grains`],
+    /// [`Frame::theta`]); default yes.
+    fn wants_poses(&self) -> bool {
+        true
+    }
 }
 
 /// A sink that keeps counts and the last frame in memory (tests, and runs that only want the
@@ -346,7 +360,7 @@ impl<S: Sink> Recorder<S> {
         layers.observe(world);
         let step = world.step;
         if step.is_multiple_of(self.opts.every) && self.in_window(step) {
-            self.frame.fill(world);
+            self.frame.fill_with(world, self.sink.wants_poses());
             self.drift(world);
             self.sink.frame(&self.frame)?;
             self.frames += 1;

@@ -88,6 +88,9 @@ pub struct RerunSink {
     /// The writer thread: full batches go to it, so that building Arrow columns (and the
     /// events' text) runs beside the simulation instead of in its loop.
     tx: Option<std::sync::mpsc::SyncSender<Batch>>,
+    /// Batches the writer has sent and emptied, back for reuse (their buffers keep their
+    /// capacity: no fresh megabyte allocation, and its page faults, per batch).
+    back: Option<std::sync::mpsc::Receiver<Batch>>,
     worker: Option<std::thread::JoinHandle<std::result::Result<(), String>>>,
 }
 
@@ -113,6 +116,19 @@ impl Batch {
     fn empty(species: usize, bonds_per_frame: usize) -> Self {
         Batch { drift: vec![Vec::new(); species], drift_mean: vec![Vec::new(); species], bonds_per_frame, ..Default::default() }
     }
+
+    /// Empty every buffer, keeping its capacity.
+    fn clear(&mut self) {
+        self.steps.clear();
+        self.secs.clear();
+        self.positions.clear();
+        self.bonds.clear();
+        self.base.clear();
+        self.drift_steps.clear();
+        self.drift_secs.clear();
+        self.drift.iter_mut().chain(self.drift_mean.iter_mut()).for_each(Vec::clear);
+        self.events.clear();
+    }
 }
 
 impl RerunSink {
@@ -127,6 +143,7 @@ impl RerunSink {
             buf: Batch::default(),
             notes: Vec::new(),
             tx: None,
+            back: None,
             worker: None,
         }
     }
@@ -260,7 +277,13 @@ impl RerunSink {
         if b.steps.is_empty() && b.drift_steps.is_empty() && b.events.is_empty() {
             return Ok(());
         }
-        let fresh = Batch::empty(self.names.len(), b.bonds_per_frame);
+        let fresh = match self.back.as_ref().and_then(|r| r.try_recv().ok()) {
+            Some(mut used) => {
+                used.clear();
+                used
+            }
+            None => Batch::empty(self.names.len(), b.bonds_per_frame),
+        };
         let batch = std::mem::replace(&mut self.buf, fresh);
         let tx = self.tx.as_ref().expect("begin() called");
         if tx.send(batch).is_err() {
@@ -273,6 +296,7 @@ impl RerunSink {
     /// Close the channel and wait for the writer thread; its first error, if any.
     fn join_worker(&mut self) -> std::result::Result<(), String> {
         self.tx = None;
+        self.back = None;
         match self.worker.take() {
             Some(h) => h.join().unwrap_or_else(|_| Err("the writer thread panicked".into())),
             None => Ok(()),
@@ -280,7 +304,7 @@ impl RerunSink {
     }
 
     /// Log one batch as columnar chunks (on the writer thread).
-    fn send_batch(rec: &RecordingStream, names: &[String], mut b: Batch) -> rerun::RecordingStreamResult<()> {
+    fn send_batch(rec: &RecordingStream, names: &[String], b: &mut Batch) -> rerun::RecordingStreamResult<()> {
         if !b.steps.is_empty() {
             let n = b.steps.len();
             let subs = b.positions.len() / n;
@@ -318,6 +342,9 @@ impl RerunSink {
             }
         }
         if !b.events.is_empty() {
+            // In time order (stable: same-step events keep detection order), which is how
+            // rerun stores the chunk's rows anyway; sorted here, rerun has nothing to shuffle.
+            b.events.sort_by_key(|e| e.step);
             let steps: Vec<i64> = b.events.iter().map(|e| e.step as i64).collect();
             let secs: Vec<f64> = b.events.iter().map(|e| units::to_seconds(e.time)).collect();
             let text: Vec<String> = b.events.iter().map(|e| e.describe(names)).collect();
@@ -377,17 +404,21 @@ impl Sink for RerunSink {
         }
         self.scene = Some(scene.clone());
         let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(2);
+        let (back_tx, back_rx) = std::sync::mpsc::sync_channel::<Batch>(2);
         let (rec, names) = (self.rec().clone(), self.names.clone());
         let worker = std::thread::Builder::new()
             .name("rrd-writer".into())
             .spawn(move || {
-                for b in rx {
-                    Self::send_batch(&rec, &names, b).map_err(|e| e.to_string())?;
+                for mut b in rx {
+                    Self::send_batch(&rec, &names, &mut b).map_err(|e| e.to_string())?;
+                    // Back for reuse; dropped if the simulation has not taken the last one.
+                    let _ = back_tx.try_send(b);
                 }
                 Ok(())
             })
             .map_err(|e| err(&path, e))?;
         self.tx = Some(tx);
+        self.back = Some(back_rx);
         self.worker = Some(worker);
         Ok(())
     }
@@ -423,6 +454,10 @@ impl Sink for RerunSink {
     fn events(&mut self, events: &[Event]) -> Result<()> {
         self.buf.events.extend_from_slice(events);
         Ok(())
+    }
+
+    fn wants_poses(&self) -> bool {
+        false
     }
 
     fn layers(&mut self, step: u64, time: f64, layers: &LayerBlock) -> Result<()> {
