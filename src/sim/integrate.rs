@@ -12,7 +12,7 @@
 //! v_{n+1} = v_n + (a_n + a_{n+1}) dt/2
 //! ```
 
-use super::world::Grains;
+use super::world::{Grains, Subs};
 
 /// True when v is infinite or NaN (its exponent all ones): integer operations, so that the
 /// loops that check it vectorise.
@@ -39,6 +39,26 @@ pub fn verlet_predict(g: &mut Grains, dt: f64, rotating: bool) {
         for k in 0..n {
             x[k] += v[k] * dt + a[k] * h;
             pv[k] = v[k] + a[k] * dt;
+        }
+    }
+}
+
+/// [`verlet_predict`] for a scene of monomers only (no rotation, sub-grain k is grain k),
+/// writing the sub-grains' positions and predicted velocities in the same pass: the same
+/// arithmetic, without four copies of the arrays afterwards.
+pub fn verlet_predict_monomers(g: &mut Grains, s: &mut Subs, dt: f64) {
+    let h = 0.5 * dt * dt;
+    let n = g.len();
+    let dofs = [(&mut g.x, &g.vx, &g.ax, &mut g.pvx, &mut s.x, &mut s.vx), (&mut g.y, &g.vy, &g.ay, &mut g.pvy, &mut s.y, &mut s.vy)];
+    for (x, v, a, pv, sx, sv) in dofs {
+        let (x, v, a, pv, sx, sv) = (&mut x[..n], &v[..n], &a[..n], &mut pv[..n], &mut sx[..n], &mut sv[..n]);
+        for k in 0..n {
+            let xn = x[k] + (v[k] * dt + a[k] * h);
+            let pn = v[k] + a[k] * dt;
+            x[k] = xn;
+            pv[k] = pn;
+            sx[k] = xn;
+            sv[k] = pn;
         }
     }
 }

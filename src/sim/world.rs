@@ -468,12 +468,17 @@ impl World {
         let dt = self.dt;
         let t_next = (self.step + 1) as f64 * dt;
         let mut clock = Clock::new(self.timing);
+        // Monomers only under Verlet: the prediction writes the sub-grains too.
+        let fused = self.gear.is_none() && !self.rotating && self.subs.len() == self.grains.len();
         match &mut self.gear {
+            None if fused => integrate::verlet_predict_monomers(&mut self.grains, &mut self.subs, dt),
             None => integrate::verlet_predict(&mut self.grains, dt, self.rotating),
             Some(gear) => gear.predict(&mut self.grains, dt, self.rotating),
         }
         clock.lap(&mut self.times.predict);
-        self.update_subgrains();
+        if !fused {
+            self.update_subgrains();
+        }
         clock.lap(&mut self.times.subgrains);
         if self.neighbors.needs_rebuild(&self.subs.x, &self.subs.y) {
             self.rebuild_neighbors()?;
