@@ -161,24 +161,55 @@ impl NeighborList {
             let cell = self.cell_of[p] as usize;
             let (cx, cy) = (cell % nx, cell / nx);
             let here = Probe { p, x: sorted[a].0, y: sorted[a].1, grain: sorted[a].2 };
-            let mut scan = |lo: usize, hi: usize| here.scan(&mut out, &items[lo..hi], &sorted[lo..hi], width, c2);
+            // The runs to scan, in order: the rest of this cell and the east one, then the
+            // three above (each split in two where the stencil wraps around x).
+            let mut runs = [(0usize, 0usize); 4];
+            let mut nr = 0;
+            let mut run = |lo: usize, hi: usize| {
+                runs[nr] = (lo, hi.max(lo));
+                nr += 1;
+            };
             if cx + 1 < nx {
-                scan(a + 1, st(cell + 2));
+                run(a + 1, st(cell + 2));
             } else {
-                scan(a + 1, st(cell + 1));
-                scan(st(cy * nx), st(cy * nx + 1));
+                run(a + 1, st(cell + 1));
+                run(st(cy * nx), st(cy * nx + 1));
             }
             if cy + 1 < ny {
                 let row = (cy + 1) * nx;
                 if cx == 0 {
-                    scan(st(row + nx - 1), st(row + nx));
-                    scan(st(row), st(row + 2));
+                    run(st(row + nx - 1), st(row + nx));
+                    run(st(row), st(row + 2));
                 } else if cx + 1 == nx {
-                    scan(st(row + cx - 1), st(row + cx + 1));
-                    scan(st(row), st(row + 1));
+                    run(st(row + cx - 1), st(row + cx + 1));
+                    run(st(row), st(row + 1));
                 } else {
-                    scan(st(row + cx - 1), st(row + cx + 2));
+                    run(st(row + cx - 1), st(row + cx + 2));
                 }
+            }
+            let runs = &runs[..nr];
+            // Room for every candidate of this sub-grain at once, then the runs in order.
+            let m: usize = runs.iter().map(|&(lo, hi)| hi - lo).sum();
+            if m == 0 {
+                continue;
+            }
+            out.0.reserve(m);
+            out.1.reserve(m);
+            out.2.reserve(m);
+            let len = out.0.len();
+            debug_assert!(out.1.len() == len && out.2.len() == len);
+            let (si, sj, ss) =
+                (&mut out.0.spare_capacity_mut()[..m], &mut out.1.spare_capacity_mut()[..m], &mut out.2.spare_capacity_mut()[..m]);
+            let mut k = 0;
+            for &(lo, hi) in runs {
+                k = here.scan(si, sj, ss, k, &items[lo..hi], &sorted[lo..hi], width, c2);
+            }
+            // SAFETY: the first k ≤ m slots of each spare capacity were written by `scan`
+            // (each write at index k happened before k was advanced past it).
+            unsafe {
+                out.0.set_len(len + k);
+                out.1.set_len(len + k);
+                out.2.set_len(len + k);
             }
         }
         (self.i, self.j, self.shift) = out;
@@ -197,7 +228,6 @@ impl NeighborList {
     }
 }
 
-type PairsOut = (Vec<u32>, Vec<u32>, Vec<f64>);
 
 /// The x shift (−Λ, 0 or +Λ) that makes dx the minimum image, for |dx| < 1.5 Λ (sub-grain
 /// x never strays more than a grain length outside [0, Λ) between wraps). Comparisons, not
@@ -224,22 +254,29 @@ struct Probe {
 
 impl Probe {
     /// List (p, q) for every q of the run (`items`, with their cell-ordered copies `sorted`)
-    /// of another grain within the listing distance (c2 its square), in run order. Branch
-    /// free: every candidate is written to the spare capacity and the length advanced by
-    /// whether it is listed (the pair test is unpredictable; a branch on it mispredicts).
+    /// of another grain within the listing distance (c2 its square), in run order, into the
+    /// slots from `k` on; returns the new count. Branch free: every candidate is written at
+    /// slot k and k advanced by whether it is listed (the pair test is unpredictable; a
+    /// branch on it mispredicts). The slots hold at least k + the run's length.
     #[inline(always)]
-    fn scan(&self, out: &mut PairsOut, items: &[u32], sorted: &[(f64, f64, u32)], width: f64, c2: f64) {
+    #[allow(clippy::too_many_arguments)]
+    fn scan(
+        &self,
+        si: &mut [std::mem::MaybeUninit<u32>],
+        sj: &mut [std::mem::MaybeUninit<u32>],
+        ss: &mut [std::mem::MaybeUninit<f64>],
+        mut k: usize,
+        items: &[u32],
+        sorted: &[(f64, f64, u32)],
+        width: f64,
+        c2: f64,
+    ) -> usize {
         let m = items.len().min(sorted.len());
-        if m == 0 {
-            return;
+        let last = si.len().min(sj.len()).min(ss.len());
+        if m == 0 || last == 0 {
+            return k;
         }
-        out.0.reserve(m);
-        out.1.reserve(m);
-        out.2.reserve(m);
-        let len = out.0.len();
-        debug_assert!(out.1.len() == len && out.2.len() == len);
-        let (si, sj, ss) = (&mut out.0.spare_capacity_mut()[..m], &mut out.1.spare_capacity_mut()[..m], &mut out.2.spare_capacity_mut()[..m]);
-        let mut k = 0;
+        let last = last - 1;
         for b in 0..m {
             let q = items[b] as usize;
             let (xq, yq, gq) = sorted[b];
@@ -251,19 +288,13 @@ impl Probe {
             let first = self.p < q;
             let (a, bq) = if first { (self.p, q) } else { (q, self.p) };
             let s = if first { shift } else { -shift };
-            // k ≤ b < m: in bounds.
-            si[k.min(m - 1)].write(a as u32);
-            sj[k.min(m - 1)].write(bq as u32);
-            ss[k.min(m - 1)].write(s);
+            // k ≤ (slots before this run) + b < the slots' length: in bounds.
+            si[k.min(last)].write(a as u32);
+            sj[k.min(last)].write(bq as u32);
+            ss[k.min(last)].write(s);
             k += keep as usize;
         }
-        // SAFETY: the first k elements of each spare capacity were written above (each write
-        // at index k happened before k was advanced past it), and k ≤ m ≤ the reserved room.
-        unsafe {
-            out.0.set_len(len + k);
-            out.1.set_len(len + k);
-            out.2.set_len(len + k);
-        }
+        k
     }
 }
 
