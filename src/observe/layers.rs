@@ -48,14 +48,56 @@ impl Default for LayerParams {
 /// Layer index (1-based) of every grain at the world's current state, by the rule in the
 /// module docs, into `out` (resized to the number of grains).
 pub fn layer_indices(world: &World, out: &mut Vec<u32>) {
+    layer_indices_with(world, out, &mut LayerScratch::default());
+}
+
+/// Buffers of [`layer_indices_with`], kept between samples: the grains in x order of the last
+/// sample (nearly the order of the next one, which an insertion sort then finds in about n
+/// steps) and their x.
+#[derive(Clone, Debug, Default)]
+pub struct LayerScratch {
+    order: Vec<u32>,
+    xs: Vec<f64>,
+}
+
+/// [`layer_indices`] with reusable buffers. The result depends only on the positions: the
+/// count of grains below in each window does not depend on how grains of equal x are ordered.
+pub fn layer_indices_with(world: &World, out: &mut Vec<u32>, scratch: &mut LayerScratch) {
     let g = &world.grains;
     let n = g.len();
     let w = world.width();
     let r_g = world.model.r_g;
     let base_y = world.drive_now().y;
-    let mut order: Vec<u32> = (0..n as u32).collect();
-    order.sort_by(|&a, &b| g.x[a as usize].total_cmp(&g.x[b as usize]));
-    let xs: Vec<f64> = order.iter().map(|&k| g.x[k as usize]).collect();
+    let order = &mut scratch.order;
+    let by_x = |a: &u32, b: &u32| g.x[*a as usize].total_cmp(&g.x[*b as usize]);
+    if order.len() != n {
+        order.clear();
+        order.extend(0..n as u32);
+        order.sort_by(by_x);
+    } else {
+        // Insertion sort by x from the last sample's order (grains move little between
+        // samples); past a budget of moves, a full sort of what is left to do.
+        let mut budget = 8 * n + 64;
+        for i in 1..n {
+            let k = order[i];
+            let xk = g.x[k as usize];
+            let mut j = i;
+            while j > 0 && budget > 0 && g.x[order[j - 1] as usize].total_cmp(&xk).is_gt() {
+                order[j] = order[j - 1];
+                j -= 1;
+                budget -= 1;
+            }
+            order[j] = k;
+            if budget == 0 {
+                order.sort_by(by_x);
+                break;
+            }
+        }
+    }
+    let order = &scratch.order;
+    let xs = &mut scratch.xs;
+    xs.clear();
+    xs.extend(order.iter().map(|&k| g.x[k as usize]));
     out.clear();
     out.resize(n, 1);
     for i in 0..n {
@@ -150,6 +192,8 @@ pub struct Layers {
     occupied: Vec<u64>,
     intervals: u64,
     scratch: Vec<u32>,
+    /// The sort order and x of the last sample (scratch, not saved).
+    sort_scratch: LayerScratch,
     seen: Vec<bool>,
 }
 
@@ -177,6 +221,7 @@ impl Layers {
             occupied: Vec::new(),
             intervals: 0,
             scratch: Vec::new(),
+            sort_scratch: LayerScratch::default(),
             seen: Vec::new(),
         }
     }
@@ -222,7 +267,7 @@ impl Layers {
     }
 
     fn sample(&mut self, world: &World) {
-        layer_indices(world, &mut self.scratch);
+        layer_indices_with(world, &mut self.scratch, &mut self.sort_scratch);
         std::mem::swap(&mut self.prev_layer, &mut self.scratch);
         let w = world.width();
         self.prev_x.clear();
