@@ -35,6 +35,12 @@ pub struct Drift {
     /// Interior of each grain's cell ([`crate::model::Profile::cell_interior`]): inside it the
     /// cell is unchanged and not recomputed.
     interior: Vec<(f64, f64)>,
+    /// `interior` in the box frame for the image `fast_image[g]`, narrowed by 1e-7: a
+    /// vectorised pre-filter that finds in one pass whether any grain needs the exact test
+    /// (scratch derived from `interior`, not saved).
+    fast_lo: Vec<f64>,
+    fast_hi: Vec<f64>,
+    fast_image: Vec<i64>,
     /// (left, right) crossings per species within the measurement window.
     pub crossings: Vec<(u64, u64)>,
     dt: f64,
@@ -59,6 +65,9 @@ impl Drift {
             stride: crossing_stride(world.dt),
             cell: Vec::new(),
             interior: Vec::new(),
+            fast_lo: Vec::new(),
+            fast_hi: Vec::new(),
+            fast_image: Vec::new(),
             crossings: vec![(0, 0); ns],
             dt: world.dt,
         }
@@ -74,6 +83,33 @@ impl Drift {
         (0..self.counts.len())
             .map(|s| mean_se(&self.velocities.iter().map(|b| b[s]).collect::<Vec<_>>()))
             .collect()
+    }
+
+    fn set_fast(&mut self, world: &World, g: usize) {
+        const MARGIN: f64 = 1e-7;
+        let im = world.grains.image[g];
+        let off = im as f64 * world.width();
+        let (lo, hi) = self.interior[g];
+        self.fast_lo[g] = lo - off + MARGIN;
+        self.fast_hi[g] = hi - off - MARGIN;
+        self.fast_image[g] = im;
+    }
+
+    /// Conservative: true when some grain may lie outside its cell's interior (its image
+    /// changed since its pre-filter range was set, or it is outside that range).
+    fn any_outside(&self, world: &World) -> bool {
+        let g = &world.grains;
+        let n = g.x.len();
+        if self.fast_lo.len() != n || self.fast_hi.len() != n || self.fast_image.len() != n {
+            return true;
+        }
+        let (x, im, lo, hi, fim) = (&g.x[..n], &g.image[..n], &self.fast_lo[..n], &self.fast_hi[..n], &self.fast_image[..n]);
+        let (mut moved, mut out) = (0u64, 0u64);
+        for k in 0..n {
+            moved |= (im[k] ^ fim[k]) as u64;
+            out |= ((x[k] < lo[k]) | (x[k] > hi[k])) as u64;
+        }
+        (moved | out) != 0
     }
 
     fn unwrapped(world: &World) -> impl Iterator<Item = f64> + '_ {
@@ -94,6 +130,7 @@ impl Observer for Drift {
             self.x0.extend(Self::unwrapped(world));
             self.cell = Self::unwrapped(world).map(|x| world.profile.cell_of(x)).collect();
             self.interior = self.cell.iter().map(|&c| world.profile.cell_interior(c)).collect();
+            self.fast_lo.clear();
             self.next_block = 1;
             return;
         }
@@ -101,21 +138,38 @@ impl Observer for Drift {
             let prof = &world.profile;
             if self.interior.len() != self.cell.len() {
                 self.interior = self.cell.iter().map(|&c| prof.cell_interior(c)).collect();
+                self.fast_lo.clear();
             }
-            let (gx, image, width) = (&world.grains.x, &world.grains.image, world.width());
-            for g in 0..self.cell.len() {
-                let x = gx[g] + image[g] as f64 * width;
-                let (lo, hi) = self.interior[g];
-                if lo <= x && x <= hi {
-                    continue;
+            if self.fast_lo.len() != self.cell.len() {
+                let n = self.cell.len();
+                self.fast_lo.resize(n, 0.0);
+                self.fast_hi.resize(n, 0.0);
+                self.fast_image.resize(n, 0);
+                for g in 0..n {
+                    self.set_fast(world, g);
                 }
-                let c = prof.cell_of(x);
-                let old = self.cell[g];
-                if c != old {
-                    let e = &mut self.crossings[self.species[g] as usize];
-                    if c > old { e.1 += (c - old) as u64 } else { e.0 += (old - c) as u64 }
-                    self.cell[g] = c;
-                    self.interior[g] = prof.cell_interior(c);
+            }
+            // Most checks find every grain inside its cell: one vectorised pass says so.
+            if self.any_outside(world) {
+                let (gx, image, width) = (&world.grains.x, &world.grains.image, world.width());
+                for g in 0..self.cell.len() {
+                    let x = gx[g] + image[g] as f64 * width;
+                    let (lo, hi) = self.interior[g];
+                    if lo <= x && x <= hi {
+                        if image[g] != self.fast_image[g] {
+                            self.set_fast(world, g);
+                        }
+                        continue;
+                    }
+                    let c = prof.cell_of(x);
+                    let old = self.cell[g];
+                    if c != old {
+                        let e = &mut self.crossings[self.species[g] as usize];
+                        if c > old { e.1 += (c - old) as u64 } else { e.0 += (old - c) as u64 }
+                        self.cell[g] = c;
+                        self.interior[g] = prof.cell_interior(c);
+                        self.set_fast(world, g);
+                    }
                 }
             }
         }
@@ -147,6 +201,7 @@ impl Observer for Drift {
         d.into(&mut self.next_block)?;
         d.into(&mut self.cell)?;
         self.interior.clear();
+        self.fast_lo.clear();
         d.into(&mut self.crossings)?;
         let ns = self.counts.len();
         if self.x0.len() != ng
