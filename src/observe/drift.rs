@@ -1,6 +1,7 @@
 //! Horizontal drift per species from unwrapped centre-of-mass displacements, in equal blocks
 //! of the measurement window; and cell crossings to the left and right.
 
+use super::range_filter::RangeFilter;
 use super::{Observer, mean_se};
 use crate::scene::RunParams;
 use crate::sim::World;
@@ -35,12 +36,8 @@ pub struct Drift {
     /// Interior of each grain's cell ([`crate::model::Profile::cell_interior`]): inside it the
     /// cell is unchanged and not recomputed.
     interior: Vec<(f64, f64)>,
-    /// `interior` in the box frame for the image `fast_image[g]`, narrowed by 1e-7: a
-    /// vectorised pre-filter that finds in one pass whether any grain needs the exact test
-    /// (scratch derived from `interior`, not saved).
-    fast_lo: Vec<f64>,
-    fast_hi: Vec<f64>,
-    fast_image: Vec<i64>,
+    /// The pre-filter of the crossing check (derived from `interior`, not saved).
+    fast: RangeFilter,
     /// (left, right) crossings per species within the measurement window.
     pub crossings: Vec<(u64, u64)>,
     dt: f64,
@@ -65,9 +62,7 @@ impl Drift {
             stride: crossing_stride(world.dt),
             cell: Vec::new(),
             interior: Vec::new(),
-            fast_lo: Vec::new(),
-            fast_hi: Vec::new(),
-            fast_image: Vec::new(),
+            fast: RangeFilter::default(),
             crossings: vec![(0, 0); ns],
             dt: world.dt,
         }
@@ -86,30 +81,7 @@ impl Drift {
     }
 
     fn set_fast(&mut self, world: &World, g: usize) {
-        const MARGIN: f64 = 1e-7;
-        let im = world.grains.image[g];
-        let off = im as f64 * world.width();
-        let (lo, hi) = self.interior[g];
-        self.fast_lo[g] = lo - off + MARGIN;
-        self.fast_hi[g] = hi - off - MARGIN;
-        self.fast_image[g] = im;
-    }
-
-    /// Conservative: true when some grain may lie outside its cell's interior (its image
-    /// changed since its pre-filter range was set, or it is outside that range).
-    fn any_outside(&self, world: &World) -> bool {
-        let g = &world.grains;
-        let n = g.x.len();
-        if self.fast_lo.len() != n || self.fast_hi.len() != n || self.fast_image.len() != n {
-            return true;
-        }
-        let (x, im, lo, hi, fim) = (&g.x[..n], &g.image[..n], &self.fast_lo[..n], &self.fast_hi[..n], &self.fast_image[..n]);
-        let (mut moved, mut out) = (0u64, 0u64);
-        for k in 0..n {
-            moved |= (im[k] ^ fim[k]) as u64;
-            out |= ((x[k] < lo[k]) | (x[k] > hi[k])) as u64;
-        }
-        (moved | out) != 0
+        self.fast.set(g, self.interior[g], world.grains.image[g], world.width());
     }
 
     fn unwrapped(world: &World) -> impl Iterator<Item = f64> + '_ {
@@ -130,7 +102,7 @@ impl Observer for Drift {
             self.x0.extend(Self::unwrapped(world));
             self.cell = Self::unwrapped(world).map(|x| world.profile.cell_of(x)).collect();
             self.interior = self.cell.iter().map(|&c| world.profile.cell_interior(c)).collect();
-            self.fast_lo.clear();
+            self.fast.clear();
             self.next_block = 1;
             return;
         }
@@ -138,25 +110,23 @@ impl Observer for Drift {
             let prof = &world.profile;
             if self.interior.len() != self.cell.len() {
                 self.interior = self.cell.iter().map(|&c| prof.cell_interior(c)).collect();
-                self.fast_lo.clear();
+                self.fast.clear();
             }
-            if self.fast_lo.len() != self.cell.len() {
+            if !self.fast.covers(self.cell.len()) {
                 let n = self.cell.len();
-                self.fast_lo.resize(n, 0.0);
-                self.fast_hi.resize(n, 0.0);
-                self.fast_image.resize(n, 0);
+                self.fast.resize(n);
                 for g in 0..n {
                     self.set_fast(world, g);
                 }
             }
             // Most checks find every grain inside its cell: one vectorised pass says so.
-            if self.any_outside(world) {
+            if self.fast.any_outside(&world.grains.x, &world.grains.image) {
                 let (gx, image, width) = (&world.grains.x, &world.grains.image, world.width());
                 for g in 0..self.cell.len() {
                     let x = gx[g] + image[g] as f64 * width;
                     let (lo, hi) = self.interior[g];
                     if lo <= x && x <= hi {
-                        if image[g] != self.fast_image[g] {
+                        if image[g] != self.fast.image(g) {
                             self.set_fast(world, g);
                         }
                         continue;
@@ -201,7 +171,7 @@ impl Observer for Drift {
         d.into(&mut self.next_block)?;
         d.into(&mut self.cell)?;
         self.interior.clear();
-        self.fast_lo.clear();
+        self.fast.clear();
         d.into(&mut self.crossings)?;
         let ns = self.counts.len();
         if self.x0.len() != ng

@@ -21,6 +21,7 @@
 
 use super::Observer;
 use crate::sim::World;
+use super::range_filter::RangeFilter;
 use crate::sim::world::TipContact;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -180,18 +181,10 @@ pub struct Events {
     /// The x range [lo, hi) of each grain's cell (a little narrower, so that no rounding
     /// hides a crossing).
     bounds: Vec<(f64, f64)>,
-    /// The same ranges in the box frame (x wrapped into [0, Λ)) for the periodic image
-    /// `fast_image[g]`, shrunk by [`FAST_MARGIN`]: a pre-filter that needs no conversion of
-    /// the image count (derived from `bounds`, not saved): low ends, high ends, image.
-    fast_lo: Vec<f64>,
-    fast_hi: Vec<f64>,
-    fast_image: Vec<i64>,
+    /// The pre-filter of the crossing check (derived from `bounds`, not saved).
+    fast: RangeFilter,
     started: bool,
 }
-
-/// How much narrower the box-frame pre-filter range is than `bounds` (far above the rounding
-/// of x + image · Λ, far below any grain's motion in a step).
-const FAST_MARGIN: f64 = 1e-7;
 
 /// The x range of the cell containing x, shrunk by 1e-9 on both sides (a grain found outside
 /// it is looked up with `Profile::cell_of`, which decides).
@@ -229,9 +222,7 @@ impl Events {
             spare: Vec::new(),
             cell: Vec::new(),
             bounds: Vec::new(),
-            fast_lo: Vec::new(),
-            fast_hi: Vec::new(),
-            fast_image: Vec::new(),
+            fast: RangeFilter::default(),
             started: false,
         }
     }
@@ -338,44 +329,14 @@ pub fn events_csv(events: &[Event], species_n: &[usize]) -> String {
 }
 
 impl Events {
-    /// Whether some grain has left its cell's x range: a branch-free pass (most checks find
-    /// none), before the loop that finds which.
-    /// Conservative: true also when a grain's periodic image changed since its range was
-    /// set, or it is within [`FAST_MARGIN`] of the range's ends (the caller then decides with
-    /// the unwrapped x).
-    fn any_outside(&self, world: &World) -> bool {
-        let g = &world.grains;
-        let n = g.x.len();
-        if self.fast_lo.len() != n || self.fast_hi.len() != n || self.fast_image.len() != n {
-            return true;
-        }
-        let (x, im, lo, hi, fim) = (&g.x[..n], &g.image[..n], &self.fast_lo[..n], &self.fast_hi[..n], &self.fast_image[..n]);
-        // Integer OR of XORs and of the comparisons' bits: this vectorises on baseline x86-64
-        // (which has no 64-bit integer compare in SIMD).
-        let (mut moved, mut out) = (0u64, 0u64);
-        for k in 0..n {
-            moved |= (im[k] ^ fim[k]) as u64;
-            out |= ((x[k] < lo[k]) | (x[k] >= hi[k])) as u64;
-        }
-        (moved | out) != 0
-    }
-
-    /// Refresh the box-frame pre-filter of grain g from its `bounds` and current image.
+    /// Refresh the crossing pre-filter of grain g from its `bounds` and current image.
     fn set_fast(&mut self, world: &World, g: usize) {
-        let im = world.grains.image[g];
-        let off = im as f64 * world.width();
-        let (lo, hi) = self.bounds[g];
-        self.fast_lo[g] = lo - off + FAST_MARGIN;
-        self.fast_hi[g] = hi - off - FAST_MARGIN;
-        self.fast_image[g] = im;
+        self.fast.set(g, self.bounds[g], world.grains.image[g], world.width());
     }
 
     fn set_all_fast(&mut self, world: &World) {
-        let n = self.bounds.len();
-        self.fast_lo.resize(n, 0.0);
-        self.fast_hi.resize(n, 0.0);
-        self.fast_image.resize(n, 0);
-        for g in 0..n {
+        self.fast.resize(self.bounds.len());
+        for g in 0..self.bounds.len() {
             self.set_fast(world, g);
         }
     }
@@ -480,13 +441,13 @@ impl Observer for Events {
             }
         }
         // Crossings: a grain still inside its cell's x range has crossed nothing.
-        if step.is_multiple_of(self.crossing_stride) && self.any_outside(world) {
+        if step.is_multiple_of(self.crossing_stride) && self.fast.any_outside(&world.grains.x, &world.grains.image) {
             let teeth = self.teeth.max(1);
             for g in 0..self.cell.len() {
                 let x = world.grains.x_unwrapped(g, w);
                 let (lo, hi) = self.bounds[g];
                 if x >= lo && x < hi {
-                    if world.grains.image[g] != self.fast_image[g] {
+                    if world.grains.image[g] != self.fast.image(g) {
                         self.set_fast(world, g);
                     }
                     continue;

@@ -3,6 +3,7 @@
 pub mod drift;
 pub mod events;
 pub mod layers;
+pub mod range_filter;
 pub mod stress;
 
 use crate::sim::World;

@@ -1,0 +1,98 @@
+//! A vectorised pre-filter for "has any grain left its x range?", shared by the drift's and
+//! the event detector's cell-crossing checks, which run every 0.01 time units and almost
+//! always find every grain inside its cell.
+//!
+//! Each grain's range is kept in the box frame (x wrapped into [0, Λ)) for the periodic image
+//! it had when the range was set, narrowed by [`MARGIN`] at both ends. One pass over the grains
+//! (integer XORs of the images and comparisons, no conversion of the image count) then says
+//! whether some grain may be outside its range, or has changed image; only then does the
+//! caller run its exact test on the unwrapped x. The filter is conservative: a grain inside
+//! the narrowed box-frame range is inside the exact range, whatever the rounding of
+//! x + image · Λ (far below the margin), for closed and half-open ranges alike.
+
+/// How much narrower the box-frame range is than the exact one (far above the rounding of
+/// x + image · Λ, far below any grain's motion in a step).
+pub const MARGIN: f64 = 1e-7;
+
+/// Per-grain box-frame ranges and the images they were set for (scratch derived from the
+/// observer's exact ranges: not saved in checkpoints, rebuilt after a restore).
+#[derive(Clone, Debug, Default)]
+pub struct RangeFilter {
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    image: Vec<i64>,
+}
+
+impl RangeFilter {
+    /// Forget every range (they are set again before the next use).
+    pub fn clear(&mut self) {
+        self.lo.clear();
+        self.hi.clear();
+        self.image.clear();
+    }
+
+    /// Whether it holds a range for each of `n` grains.
+    pub fn covers(&self, n: usize) -> bool {
+        self.lo.len() == n && self.hi.len() == n && self.image.len() == n
+    }
+
+    /// Room for `n` grains (new entries must be set before use).
+    pub fn resize(&mut self, n: usize) {
+        self.lo.resize(n, 0.0);
+        self.hi.resize(n, 0.0);
+        self.image.resize(n, 0);
+    }
+
+    /// Grain g's exact unwrapped range (lo, hi), for its current `image` in a box of `width`.
+    pub fn set(&mut self, g: usize, (lo, hi): (f64, f64), image: i64, width: f64) {
+        let off = image as f64 * width;
+        self.lo[g] = lo - off + MARGIN;
+        self.hi[g] = hi - off - MARGIN;
+        self.image[g] = image;
+    }
+
+    /// The image grain g's range was set for.
+    pub fn image(&self, g: usize) -> i64 {
+        self.image[g]
+    }
+
+    /// Conservative: true if some grain (box-frame x, periodic image) may lie outside its
+    /// range, has changed image since its range was set, or has no range.
+    pub fn any_outside(&self, x: &[f64], image: &[i64]) -> bool {
+        let n = x.len();
+        if !self.covers(n) || image.len() != n {
+            return true;
+        }
+        let (lo, hi, fim) = (&self.lo[..n], &self.hi[..n], &self.image[..n]);
+        // Integer ORs of XORs and of the comparisons' bits: this vectorises on baseline
+        // x86-64 (which has no 64-bit integer compare in SIMD).
+        let (mut moved, mut out) = (0u64, 0u64);
+        for k in 0..n {
+            moved |= (image[k] ^ fim[k]) as u64;
+            out |= ((x[k] < lo[k]) | (x[k] >= hi[k])) as u64;
+        }
+        (moved | out) != 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flags_leaving_grains_and_image_changes_only() {
+        let width = 20.0;
+        let mut f = RangeFilter::default();
+        assert!(f.any_outside(&[1.0], &[0]), "no range yet");
+        f.resize(2);
+        // Grain 0 in [1, 2) at image 0; grain 1 in [41, 42) unwrapped, at image 2 (box x 1.5).
+        f.set(0, (1.0, 2.0), 0, width);
+        f.set(1, (41.0, 42.0), 2, width);
+        assert!(!f.any_outside(&[1.5, 1.5], &[0, 2]));
+        assert!(f.any_outside(&[2.0, 1.5], &[0, 2]), "at the half-open end");
+        assert!(f.any_outside(&[0.99, 1.5], &[0, 2]));
+        assert!(f.any_outside(&[1.5, 1.5], &[0, 1]), "image changed");
+        assert!(f.any_outside(&[1.5, 1.0 + 0.5 * MARGIN], &[0, 2]), "within the margin");
+        assert_eq!(f.image(1), 2);
+    }
+}
