@@ -128,7 +128,10 @@ impl StageTimes {
 struct Remap {
     start: Vec<u32>,
     cursor: Vec<u32>,
-    items: Vec<(u32, Mem)>,
+    /// (second sub-grain, index in the old list) of the old list's active contacts.
+    items: Vec<(u32, u32)>,
+    /// The old list's contact memory while the new list finds its own in it.
+    mem: Vec<Mem>,
 }
 
 /// Per-step contact bookkeeping, filled by the base stage only when asked for (events).
@@ -606,30 +609,41 @@ impl World {
                 *v = acc;
             }
             old.items.clear();
-            old.items.resize(old.start[self.subs.len()] as usize, (0, Mem::default()));
+            old.items.resize(old.start[self.subs.len()] as usize, (0, 0));
             old.cursor.clear();
             old.cursor.extend_from_slice(&old.start);
             for p in 0..self.pair_mem.len() {
                 if self.pair_mem[p].active {
                     let i = nl.i[p] as usize;
-                    old.items[old.cursor[i] as usize] = (nl.j[p], self.pair_mem[p]);
+                    old.items[old.cursor[i] as usize] = (nl.j[p], p as u32);
                     old.cursor[i] += 1;
                 }
             }
+            // Keep the old memory (indexed by old pair) while the new list is filled.
+            std::mem::swap(&mut old.mem, &mut self.pair_mem);
         }
         if !self.neighbors.build(&self.subs.x, &self.subs.y, &self.subs.grain, width) {
+            if self.ec {
+                std::mem::swap(&mut old.mem, &mut self.pair_mem);
+            }
+            self.remap = old;
             return Err(self.blow_up_spread());
         }
         if self.ec {
             let nl = &self.neighbors;
             self.pair_mem.clear();
-            self.pair_mem.extend((0..nl.len()).map(|p| {
+            self.pair_mem.resize(nl.len(), Mem::default());
+            // Only pairs whose first sub-grain had active contacts look for their memory.
+            for p in 0..nl.len() {
                 let i = nl.i[p] as usize;
-                old.items[old.start[i] as usize..old.start[i + 1] as usize]
-                    .iter()
-                    .find(|e| e.0 == nl.j[p])
-                    .map_or_else(Mem::default, |e| e.1)
-            }));
+                let (a, b) = (old.start[i] as usize, old.start[i + 1] as usize);
+                if a == b {
+                    continue;
+                }
+                if let Some(e) = old.items[a..b].iter().find(|e| e.0 == nl.j[p]) {
+                    self.pair_mem[p] = old.mem[e.1 as usize];
+                }
+            }
         }
         self.remap = old;
         let lim = self.drive.amplitude
