@@ -441,7 +441,11 @@ impl Observer for Events {
             }
         }
         // Crossings: a grain still inside its cell's x range has crossed nothing.
-        if step.is_multiple_of(self.crossing_stride) && self.fast.any_outside(&world.grains.x, &world.grains.image) {
+        let check = step.is_multiple_of(self.crossing_stride);
+        if check && !self.fast.covers(self.bounds.len()) {
+            self.set_all_fast(world);
+        }
+        if check && self.fast.any_outside(&world.grains.x, &world.grains.image) {
             let teeth = self.teeth.max(1);
             for g in 0..self.cell.len() {
                 let x = world.grains.x_unwrapped(g, w);
