@@ -25,21 +25,23 @@ fn non_finite(v: f64) -> bool {
 /// Positions to x_{n+1}, predicted velocities v*.
 pub fn verlet_predict(g: &mut Grains, dt: f64, rotating: bool) {
     let h = 0.5 * dt * dt;
-    let n = g.len();
-    // Slices of one length: no bounds checks, and the loops vectorise.
-    for (x, v, a, pv) in [(&mut g.x, &g.vx, &g.ax, &mut g.pvx), (&mut g.y, &g.vy, &g.ay, &mut g.pvy)] {
-        let (x, v, a, pv) = (&mut x[..n], &v[..n], &a[..n], &mut pv[..n]);
-        for k in 0..n {
-            x[k] += v[k] * dt + a[k] * h;
-            pv[k] = v[k] + a[k] * dt;
-        }
-    }
+    verlet_predict_dof(&mut g.x, &g.vx, &g.ax, &mut g.pvx, dt, h);
+    verlet_predict_dof(&mut g.y, &g.vy, &g.ay, &mut g.pvy, dt, h);
     if rotating {
-        let (x, v, a, pv) = (&mut g.theta[..n], &g.omega[..n], &g.alpha[..n], &mut g.pomega[..n]);
-        for k in 0..n {
-            x[k] += v[k] * dt + a[k] * h;
-            pv[k] = v[k] + a[k] * dt;
-        }
+        verlet_predict_dof(&mut g.theta, &g.omega, &g.alpha, &mut g.pomega, dt, h);
+    }
+}
+
+/// One degree of freedom of [`verlet_predict`]. The slices are separate arguments so that
+/// the compiler knows they do not overlap (reborrowed from an array of tuples it did not,
+/// and ran the scalar fallback behind its runtime overlap checks): the loop vectorises.
+#[inline(always)]
+fn verlet_predict_dof(x: &mut [f64], v: &[f64], a: &[f64], pv: &mut [f64], dt: f64, h: f64) {
+    let n = x.len();
+    let (v, a, pv) = (&v[..n], &a[..n], &mut pv[..n]);
+    for k in 0..n {
+        x[k] += v[k] * dt + a[k] * h;
+        pv[k] = v[k] + a[k] * dt;
     }
 }
 
@@ -48,18 +50,22 @@ pub fn verlet_predict(g: &mut Grains, dt: f64, rotating: bool) {
 /// arithmetic, without four copies of the arrays afterwards.
 pub fn verlet_predict_monomers(g: &mut Grains, s: &mut Subs, dt: f64) {
     let h = 0.5 * dt * dt;
-    let n = g.len();
-    let dofs = [(&mut g.x, &g.vx, &g.ax, &mut g.pvx, &mut s.x, &mut s.vx), (&mut g.y, &g.vy, &g.ay, &mut g.pvy, &mut s.y, &mut s.vy)];
-    for (x, v, a, pv, sx, sv) in dofs {
-        let (x, v, a, pv, sx, sv) = (&mut x[..n], &v[..n], &a[..n], &mut pv[..n], &mut sx[..n], &mut sv[..n]);
-        for k in 0..n {
-            let xn = x[k] + (v[k] * dt + a[k] * h);
-            let pn = v[k] + a[k] * dt;
-            x[k] = xn;
-            pv[k] = pn;
-            sx[k] = xn;
-            sv[k] = pn;
-        }
+    predict_dof_into(&mut g.x, &g.vx, &g.ax, &mut g.pvx, &mut s.x, &mut s.vx, dt, h);
+    predict_dof_into(&mut g.y, &g.vy, &g.ay, &mut g.pvy, &mut s.y, &mut s.vy, dt, h);
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn predict_dof_into(x: &mut [f64], v: &[f64], a: &[f64], pv: &mut [f64], sx: &mut [f64], sv: &mut [f64], dt: f64, h: f64) {
+    let n = x.len();
+    let (v, a, pv, sx, sv) = (&v[..n], &a[..n], &mut pv[..n], &mut sx[..n], &mut sv[..n]);
+    for k in 0..n {
+        let xn = x[k] + (v[k] * dt + a[k] * h);
+        let pn = v[k] + a[k] * dt;
+        x[k] = xn;
+        pv[k] = pn;
+        sx[k] = xn;
+        sv[k] = pn;
     }
 }
 
@@ -67,29 +73,29 @@ pub fn verlet_predict_monomers(g: &mut Grains, s: &mut Subs, dt: f64) {
 /// component is not finite.
 pub fn verlet_correct(g: &mut Grains, dt: f64, rotating: bool) -> bool {
     let h = 0.5 * dt;
-    let n = g.len();
-    let mut bad = false;
-    let dofs = [(&mut g.vx, &mut g.ax, &g.fx, &g.inv_mass), (&mut g.vy, &mut g.ay, &g.fy, &g.inv_mass)];
-    for (v, a, f, inv) in dofs {
-        let (v, a, f, inv) = (&mut v[..n], &mut a[..n], &f[..n], &inv[..n]);
-        for k in 0..n {
-            let an = f[k] * inv[k];
-            v[k] += (a[k] + an) * h;
-            a[k] = an;
-            // A non-finite force or position shows in v at this very step.
-            bad |= non_finite(v[k]);
-        }
-    }
+    // A non-finite force or position shows in v at this very step.
+    let mut bad = correct_dof(&mut g.vx, &mut g.ax, &g.fx, &g.inv_mass, h);
+    bad |= correct_dof(&mut g.vy, &mut g.ay, &g.fy, &g.inv_mass, h);
     if rotating {
-        let (v, a, f, inv) = (&mut g.omega[..n], &mut g.alpha[..n], &g.torque[..n], &g.inv_inertia[..n]);
-        for k in 0..n {
-            let an = f[k] * inv[k];
-            v[k] += (a[k] + an) * h;
-            a[k] = an;
-            bad |= non_finite(v[k]);
-        }
+        bad |= correct_dof(&mut g.omega, &mut g.alpha, &g.torque, &g.inv_inertia, h);
     }
     !bad
+}
+
+/// One degree of freedom of [`verlet_correct`] (separate slice arguments: see
+/// [`verlet_predict_dof`]); true if any new velocity is not finite.
+#[inline(always)]
+fn correct_dof(v: &mut [f64], a: &mut [f64], f: &[f64], inv: &[f64], h: f64) -> bool {
+    let n = v.len();
+    let (a, f, inv) = (&mut a[..n], &f[..n], &inv[..n]);
+    let mut bad = false;
+    for k in 0..n {
+        let an = f[k] * inv[k];
+        v[k] += (a[k] + an) * h;
+        a[k] = an;
+        bad |= non_finite(v[k]);
+    }
+    bad
 }
 
 /// Gear's fifth-order predictor–corrector (six values per degree of freedom: x, v, a and
