@@ -38,6 +38,8 @@ pub struct Drift {
     interior: Vec<(f64, f64)>,
     /// The pre-filter of the crossing check (derived from `interior`, not saved).
     fast: RangeFilter,
+    /// Scratch: the grains the pre-filter flagged.
+    flagged: Vec<u32>,
     /// (left, right) crossings per species within the measurement window.
     pub crossings: Vec<(u64, u64)>,
     dt: f64,
@@ -63,6 +65,7 @@ impl Drift {
             cell: Vec::new(),
             interior: Vec::new(),
             fast: RangeFilter::default(),
+            flagged: Vec::new(),
             crossings: vec![(0, 0); ns],
             dt: world.dt,
         }
@@ -119,10 +122,15 @@ impl Observer for Drift {
                     self.set_fast(world, g);
                 }
             }
-            // Most checks find every grain inside its cell: one vectorised pass says so.
-            if self.fast.any_outside(&world.grains.x, &world.grains.image) {
+            // Most checks find every grain inside its cell: one vectorised pass says so, and
+            // names the few grains the exact test below needs to look at (any other is inside
+            // its interior at the image its range was set for: the test would do nothing).
+            let mut flagged = std::mem::take(&mut self.flagged);
+            self.fast.flagged_into(&world.grains.x, &world.grains.image, &mut flagged);
+            {
                 let (gx, image, width) = (&world.grains.x, &world.grains.image, world.width());
-                for g in 0..self.cell.len() {
+                for &g in &flagged {
+                    let g = g as usize;
                     let x = gx[g] + image[g] as f64 * width;
                     let (lo, hi) = self.interior[g];
                     if lo <= x && x <= hi {
@@ -142,6 +150,7 @@ impl Observer for Drift {
                     }
                 }
             }
+            self.flagged = flagged;
         }
         if self.next_block < self.boundaries.len() && step == self.boundaries[self.next_block] {
             let span = (step - self.boundaries[self.next_block - 1]) as f64 * self.dt;

@@ -183,6 +183,8 @@ pub struct Events {
     bounds: Vec<(f64, f64)>,
     /// The pre-filter of the crossing check (derived from `bounds`, not saved).
     fast: RangeFilter,
+    /// Scratch: the grains the pre-filter flagged.
+    flagged: Vec<u32>,
     started: bool,
 }
 
@@ -223,6 +225,7 @@ impl Events {
             cell: Vec::new(),
             bounds: Vec::new(),
             fast: RangeFilter::default(),
+            flagged: Vec::new(),
             started: false,
         }
     }
@@ -445,9 +448,14 @@ impl Observer for Events {
         if check && !self.fast.covers(self.bounds.len()) {
             self.set_all_fast(world);
         }
-        if check && self.fast.any_outside(&world.grains.x, &world.grains.image) {
+        if check {
+            // Only the grains the pre-filter flags: any other is inside its cell's range at
+            // the image the range was set for (the exact test would do nothing for it).
+            let mut flagged = std::mem::take(&mut self.flagged);
+            self.fast.flagged_into(&world.grains.x, &world.grains.image, &mut flagged);
             let teeth = self.teeth.max(1);
-            for g in 0..self.cell.len() {
+            for &g in &flagged {
+                let g = g as usize;
                 let x = world.grains.x_unwrapped(g, w);
                 let (lo, hi) = self.bounds[g];
                 if x >= lo && x < hi {
@@ -474,6 +482,7 @@ impl Observer for Events {
                     self.cell[g] = c;
                 }
             }
+            self.flagged = flagged;
         }
     }
 

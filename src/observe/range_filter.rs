@@ -75,6 +75,48 @@ impl RangeFilter {
     }
 }
 
+impl RangeFilter {
+    /// The grains [`any_outside`](Self::any_outside) would flag, in increasing order, into
+    /// `out` (cleared first): every grain when it holds no range for each of them. Chunks of
+    /// grains are tested with the same vectorised pass, and only a chunk with a flag is looked
+    /// at grain by grain, so that a caller's exact test runs on a few grains instead of all
+    /// of them whenever one has moved.
+    pub fn flagged_into(&self, x: &[f64], image: &[i64], out: &mut Vec<u32>) {
+        out.clear();
+        let n = x.len();
+        if !self.covers(n) || image.len() != n {
+            out.extend(0..n as u32);
+            return;
+        }
+        let (lo, hi, fim) = (&self.lo[..n], &self.hi[..n], &self.image[..n]);
+        let flag = |k: usize| ((image[k] ^ fim[k]) != 0) | (x[k] < lo[k]) | (x[k] >= hi[k]);
+        const CHUNK: usize = 16;
+        let mut k0 = 0;
+        while k0 < n {
+            let k1 = (k0 + CHUNK).min(n);
+            let any = if k1 - k0 == CHUNK {
+                // Fixed-length chunk: unrolled and vectorised.
+                fn c<T>(v: &[T], k0: usize) -> &[T; CHUNK] {
+                    v[k0..k0 + CHUNK].try_into().unwrap()
+                }
+                let (xs, ls, hs, is, fs) = (c(x, k0), c(lo, k0), c(hi, k0), c(image, k0), c(fim, k0));
+                let (mut moved, mut outside) = (0u64, 0u64);
+                for k in 0..CHUNK {
+                    moved |= (is[k] ^ fs[k]) as u64;
+                    outside |= ((xs[k] < ls[k]) | (xs[k] >= hs[k])) as u64;
+                }
+                (moved | outside) != 0
+            } else {
+                (k0..k1).any(flag)
+            };
+            if any {
+                out.extend((k0..k1).filter(|&k| flag(k)).map(|k| k as u32));
+            }
+            k0 = k1;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -94,5 +136,30 @@ mod tests {
         assert!(f.any_outside(&[1.5, 1.5], &[0, 1]), "image changed");
         assert!(f.any_outside(&[1.5, 1.0 + 0.5 * MARGIN], &[0, 2]), "within the margin");
         assert_eq!(f.image(1), 2);
+    }
+
+    #[test]
+    fn flagged_lists_what_any_outside_sees() {
+        let width = 20.0;
+        let mut f = RangeFilter::default();
+        let mut out = Vec::new();
+        f.flagged_into(&[1.0, 2.0], &[0, 0], &mut out);
+        assert_eq!(out, [0, 1], "no range yet: every grain");
+        // 40 grains (three chunks), each in [g/4, g/4 + 1) at image 0.
+        let n = 40;
+        f.resize(n);
+        for g in 0..n {
+            f.set(g, (g as f64 / 4.0, g as f64 / 4.0 + 1.0), 0, width);
+        }
+        let mut x: Vec<f64> = (0..n).map(|g| g as f64 / 4.0 + 0.5).collect();
+        let mut image = vec![0i64; n];
+        f.flagged_into(&x, &image, &mut out);
+        assert!(out.is_empty() && !f.any_outside(&x, &image));
+        x[3] += 0.6;
+        x[17] -= 0.6;
+        image[39] = 1;
+        f.flagged_into(&x, &image, &mut out);
+        assert_eq!(out, [3, 17, 39]);
+        assert!(f.any_outside(&x, &image));
     }
 }
