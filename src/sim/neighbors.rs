@@ -101,6 +101,12 @@ impl NeighborList {
         self.cell_count.resize(ncell + 1, 0);
         self.cell_of.clear();
         let inv_w = 1.0 / width;
+        // Whether every sub-grain lies in [0, Λ) (always for monomers: grains are wrapped
+        // before a build). Then two sub-grains in cells of neighbouring columns are less than
+        // two columns apart, under Λ/2 once there are five or more: no minimum-image shift
+        // outside the runs that wrap around the periodic boundary.
+        let mut in_box = true;
+        let (nxf, nyf) = ((nx - 1) as f64, (ny - 1) as f64);
         for k in 0..n {
             // x − ⌊x/Λ⌋ Λ, with the floor done by comparisons in the usual case (sub-grains
             // stray at most a grain length outside [0, Λ)).
@@ -114,13 +120,20 @@ impl NeighborList {
             } else {
                 crate::model::floor(q)
             };
+            in_box &= fl == 0.0;
             let xw = x[k] - fl * width;
-            let cx = ((xw / cw) as usize).min(nx - 1);
-            let cy = (((y[k] - ymin) / c) as usize).min(ny - 1);
+            // The cell indices truncated as before (`as usize` of a non-negative value), but
+            // clamped in floating point first, so that the conversion is a single instruction
+            // (a float to usize conversion is a long sequence on x86-64). Both values are
+            // finite here (y was checked, xw lies in [0, Λ]); `max(0.0)` keeps the tiny
+            // negatives of rounding at 0 as the saturating conversion did.
+            let cx = (xw / cw).max(0.0).min(nxf) as i32 as usize;
+            let cy = ((y[k] - ymin) / c).max(0.0).min(nyf) as i32 as usize;
             let cell = (cy * nx + cx) as u32;
             self.cell_of.push(cell);
             self.cell_count[cell as usize + 1] += 1;
         }
+        let zero_shift = in_box && nx >= 5;
         // Prefix sum with the running total in a register (indexing k and k + 1 made each
         // step wait for the store of the one before; a pile with one grain high in the air
         // has thousands of cells).
@@ -150,46 +163,50 @@ impl NeighborList {
         let items = std::mem::take(&mut self.cell_items);
         let sorted = std::mem::take(&mut self.sorted);
         let mut out = (std::mem::take(&mut self.i), std::mem::take(&mut self.j), std::mem::take(&mut self.shift));
-        // Visit the sub-grains in cell order (empty cells cost nothing), each against the rest
-        // of its own cell and the half stencil: east and the three cells above. Cells are
-        // numbered row by row, so "the rest of this cell and the east one" and "the three
-        // above" are each one contiguous run of the cell-ordered arrays, except where the
-        // stencil wraps around the periodic x boundary (then two runs, in the same order).
         let st = |cell: usize| start[cell] as usize;
-        for a in 0..n {
-            let p = items[a] as usize;
-            let cell = self.cell_of[p] as usize;
+        // Visit the cells in order and their sub-grains in cell order (empty cells cost one
+        // test), each sub-grain against the rest of its own cell and the half stencil: east and
+        // the three cells above. Cells are numbered row by row, so "the rest of this cell and
+        // the east one" and "the three above" are each one contiguous run of the cell-ordered
+        // arrays, except where the stencil wraps around the periodic x boundary (then two
+        // runs, in the same order). The runs are the same for every sub-grain of a cell but
+        // the first, which starts after it.
+        for cell in 0..ncell {
+            let (lo, hi) = (st(cell), st(cell + 1));
+            if lo == hi {
+                continue;
+            }
             let (cx, cy) = (cell % nx, cell / nx);
-            let here = Probe { p, x: sorted[a].0, y: sorted[a].1, grain: sorted[a].2 };
-            // The runs to scan, in order: the rest of this cell and the east one, then the
-            // three above (each split in two where the stencil wraps around x).
-            let mut runs = [(0usize, 0usize); 4];
+            // Runs after the own-cell one: (lo, hi, wraps).
+            let mut runs = [(0usize, 0usize, false); 4];
             let mut nr = 0;
-            let mut run = |lo: usize, hi: usize| {
-                runs[nr] = (lo, hi.max(lo));
+            let mut run = |lo: usize, hi: usize, wraps: bool| {
+                runs[nr] = (lo, hi.max(lo), wraps);
                 nr += 1;
             };
-            if cx + 1 < nx {
-                run(a + 1, st(cell + 2));
+            // The own run ends at `own_end`: with the east cell when it is the next one.
+            let own_end = if cx + 1 < nx {
+                st(cell + 2)
             } else {
-                run(a + 1, st(cell + 1));
-                run(st(cy * nx), st(cy * nx + 1));
-            }
+                run(st(cy * nx), st(cy * nx + 1), true);
+                hi
+            };
             if cy + 1 < ny {
                 let row = (cy + 1) * nx;
                 if cx == 0 {
-                    run(st(row + nx - 1), st(row + nx));
-                    run(st(row), st(row + 2));
+                    run(st(row + nx - 1), st(row + nx), true);
+                    run(st(row), st(row + 2), false);
                 } else if cx + 1 == nx {
-                    run(st(row + cx - 1), st(row + cx + 1));
-                    run(st(row), st(row + 1));
+                    run(st(row + cx - 1), st(row + cx + 1), false);
+                    run(st(row), st(row + 1), true);
                 } else {
-                    run(st(row + cx - 1), st(row + cx + 2));
+                    run(st(row + cx - 1), st(row + cx + 2), false);
                 }
             }
             let runs = &runs[..nr];
-            // Room for every candidate of this sub-grain at once, then the runs in order.
-            let m: usize = runs.iter().map(|&(lo, hi)| hi - lo).sum();
+            let others: usize = runs.iter().map(|&(lo, hi, _)| hi - lo).sum();
+            // Room for every candidate of this cell's sub-grains at once.
+            let m = (hi - lo) * (own_end - lo + others);
             if m == 0 {
                 continue;
             }
@@ -201,10 +218,23 @@ impl NeighborList {
             let (si, sj, ss) =
                 (&mut out.0.spare_capacity_mut()[..m], &mut out.1.spare_capacity_mut()[..m], &mut out.2.spare_capacity_mut()[..m]);
             let mut k = 0;
-            for &(lo, hi) in runs {
-                k = here.scan(si, sj, ss, k, &items[lo..hi], &sorted[lo..hi], width, c2);
+            for a in lo..hi {
+                let here = Probe { p: items[a] as usize, x: sorted[a].0, y: sorted[a].1, grain: sorted[a].2 };
+                let (b0, b1) = (a + 1, own_end.max(a + 1));
+                k = if zero_shift {
+                    here.scan_near(si, sj, ss, k, &items[b0..b1], &sorted[b0..b1], c2)
+                } else {
+                    here.scan(si, sj, ss, k, &items[b0..b1], &sorted[b0..b1], width, c2)
+                };
+                for &(lo, hi, wraps) in runs {
+                    k = if zero_shift && !wraps {
+                        here.scan_near(si, sj, ss, k, &items[lo..hi], &sorted[lo..hi], c2)
+                    } else {
+                        here.scan(si, sj, ss, k, &items[lo..hi], &sorted[lo..hi], width, c2)
+                    };
+                }
             }
-            // SAFETY: the first k ≤ m slots of each spare capacity were written by `scan`
+            // SAFETY: the first k ≤ m slots of each spare capacity were written by the scans
             // (each write at index k happened before k was advanced past it).
             unsafe {
                 out.0.set_len(len + k);
@@ -272,14 +302,11 @@ impl Probe {
         c2: f64,
     ) -> usize {
         let m = items.len().min(sorted.len());
-        let last = si.len().min(sj.len()).min(ss.len());
-        if m == 0 || last == 0 {
-            return k;
-        }
-        let last = last - 1;
-        for b in 0..m {
-            let q = items[b] as usize;
-            let (xq, yq, gq) = sorted[b];
+        // Every candidate is written at slot k, and k ≤ (the slots before this run) + b: the
+        // caller gives room for k plus the run.
+        assert!(k + m <= si.len().min(sj.len()).min(ss.len()));
+        for (&q, &(xq, yq, gq)) in items[..m].iter().zip(&sorted[..m]) {
+            let q = q as usize;
             let dx = self.x - xq;
             let shift = min_image_shift(dx, width);
             let dxs = dx + shift;
@@ -288,10 +315,49 @@ impl Probe {
             let first = self.p < q;
             let (a, bq) = if first { (self.p, q) } else { (q, self.p) };
             let s = if first { shift } else { -shift };
-            // k ≤ (slots before this run) + b < the slots' length: in bounds.
-            si[k.min(last)].write(a as u32);
-            sj[k.min(last)].write(bq as u32);
-            ss[k.min(last)].write(s);
+            // SAFETY: k < (k at entry) + m ≤ the slots' length (asserted above).
+            unsafe {
+                si.get_unchecked_mut(k).write(a as u32);
+                sj.get_unchecked_mut(k).write(bq as u32);
+                ss.get_unchecked_mut(k).write(s);
+            }
+            k += keep as usize;
+        }
+        k
+    }
+}
+
+impl Probe {
+    /// [`Probe::scan`] for a run whose sub-grains are all less than Λ/2 away in x, without
+    /// the minimum-image test: the shift is 0 (stored with the sign `scan` gives it).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn scan_near(
+        &self,
+        si: &mut [std::mem::MaybeUninit<u32>],
+        sj: &mut [std::mem::MaybeUninit<u32>],
+        ss: &mut [std::mem::MaybeUninit<f64>],
+        mut k: usize,
+        items: &[u32],
+        sorted: &[(f64, f64, u32)],
+        c2: f64,
+    ) -> usize {
+        let m = items.len().min(sorted.len());
+        assert!(k + m <= si.len().min(sj.len()).min(ss.len()));
+        for (&q, &(xq, yq, gq)) in items[..m].iter().zip(&sorted[..m]) {
+            let q = q as usize;
+            let dx = self.x - xq;
+            let dy = self.y - yq;
+            let keep = (self.grain != gq) & (dx * dx + dy * dy < c2);
+            let first = self.p < q;
+            let (a, bq) = if first { (self.p, q) } else { (q, self.p) };
+            let s = if first { 0.0 } else { -0.0 };
+            // SAFETY: as in `scan`.
+            unsafe {
+                si.get_unchecked_mut(k).write(a as u32);
+                sj.get_unchecked_mut(k).write(bq as u32);
+                ss.get_unchecked_mut(k).write(s);
+            }
             k += keep as usize;
         }
         k

@@ -123,10 +123,15 @@ impl StageTimes {
     }
 }
 
+/// How many active contacts of a sub-grain the memory look-up at a rebuild checks without a
+/// loop (a sub-grain of equal disks in 2D touches at most 6).
+const LOOKAHEAD: usize = 4;
+
 /// Active contacts of the old neighbour list, grouped by first sub-grain.
 #[derive(Clone, Debug, Default)]
 struct Remap {
     start: Vec<u32>,
+    /// The old list's active pairs, in order.
     cursor: Vec<u32>,
     /// (second sub-grain, index in the old list) of the old list's active contacts.
     items: Vec<(u32, u32)>,
@@ -595,30 +600,41 @@ impl World {
         // so that the new list finds its memory in O(1) per pair.
         let mut old = std::mem::take(&mut self.remap);
         if self.ec {
+            // Branch free where the test is the contact state (about half the pairs, in no
+            // order: a branch on it mispredicts), here and in the look-up below.
             let nl = &self.neighbors;
+            let np = self.pair_mem.len().min(nl.i.len());
             old.start.clear();
             old.start.resize(self.subs.len() + 1, 0);
-            for p in 0..self.pair_mem.len() {
-                if self.pair_mem[p].active {
-                    old.start[nl.i[p] as usize + 1] += 1;
-                }
+            old.cursor.clear();
+            old.cursor.resize(np, 0);
+            let mut m = 0;
+            for p in 0..np {
+                let active = self.pair_mem[p].active;
+                old.start[nl.i[p] as usize + 1] += active as u32;
+                // The active pairs in order: m ≤ p < np.
+                old.cursor[m] = p as u32;
+                m += active as usize;
             }
             let mut acc = 0u32;
             for v in old.start.iter_mut() {
                 acc += *v;
                 *v = acc;
             }
+            // (second sub-grain, old index) of the active pairs grouped by first sub-grain,
+            // then LOOKAHEAD entries that match no sub-grain.
             old.items.clear();
-            old.items.resize(old.start[self.subs.len()] as usize, (0, 0));
-            old.cursor.clear();
-            old.cursor.extend_from_slice(&old.start);
-            for p in 0..self.pair_mem.len() {
-                if self.pair_mem[p].active {
-                    let i = nl.i[p] as usize;
-                    old.items[old.cursor[i] as usize] = (nl.j[p], p as u32);
-                    old.cursor[i] += 1;
-                }
+            old.items.resize(m + LOOKAHEAD, (u32::MAX, 0));
+            let fill = &mut old.start[..self.subs.len()];
+            for &p in &old.cursor[..m] {
+                let p = p as usize;
+                let i = nl.i[p] as usize;
+                old.items[fill[i] as usize] = (nl.j[p], p as u32);
+                fill[i] += 1;
             }
+            // `fill` now holds the ends of the groups: shift back to the starts.
+            old.start.copy_within(0..self.subs.len(), 1);
+            old.start[0] = 0;
             // Keep the old memory (indexed by old pair) while the new list is filled.
             std::mem::swap(&mut old.mem, &mut self.pair_mem);
         }
@@ -631,18 +647,31 @@ impl World {
         }
         if self.ec {
             let nl = &self.neighbors;
+            let np = nl.len();
             self.pair_mem.clear();
-            self.pair_mem.resize(nl.len(), Mem::default());
-            // Only pairs whose first sub-grain had active contacts look for their memory.
-            for p in 0..nl.len() {
-                let i = nl.i[p] as usize;
+            self.pair_mem.resize(np, Mem::default());
+            let none = Mem::default();
+            // Each new pair looks for its memory among the first LOOKAHEAD active contacts of
+            // its first sub-grain, by selects rather than branches (past the group's end the
+            // entries belong to the next group or are the padding: masked off by the count);
+            // a sub-grain with more active contacts (rare: more than 2D packing allows but for
+            // overlapping rows) is searched by a loop.
+            for p in 0..np {
+                let (i, j) = (nl.i[p] as usize, nl.j[p]);
                 let (a, b) = (old.start[i] as usize, old.start[i + 1] as usize);
-                if a == b {
-                    continue;
+                let count = b - a;
+                let mut found = u32::MAX;
+                if count <= LOOKAHEAD {
+                    let group = &old.items[a..a + LOOKAHEAD];
+                    for (t, e) in group.iter().enumerate() {
+                        let hit = (t < count) & (e.0 == j);
+                        found = if hit { e.1 } else { found };
+                    }
+                } else if let Some(e) = old.items[a..b].iter().find(|e| e.0 == j) {
+                    found = e.1;
                 }
-                if let Some(e) = old.items[a..b].iter().find(|e| e.0 == nl.j[p]) {
-                    self.pair_mem[p] = old.mem[e.1 as usize];
-                }
+                let src = if found == u32::MAX { &none } else { &old.mem[found as usize] };
+                self.pair_mem[p] = *src;
             }
         }
         self.remap = old;
