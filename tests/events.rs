@@ -238,3 +238,17 @@ fn without_the_rerun_feature_rrd_is_refused() {
     assert!(err.contains("--rrd") && err.contains("`rerun` cargo feature"), "{err}");
     assert!(!std::path::Path::new("x.rrd").exists());
 }
+
+/// A drift observer made for a world already past the start of its measurement window never
+/// starts: it observes without touching any grain and counts no crossing (the crossing check
+/// once listed every grain to its exact test and indexed the observer's empty arrays).
+#[test]
+fn a_drift_made_after_its_window_started_counts_nothing() {
+    use grain_ratchet::observe::drift::Drift;
+    let s = Scene::load("table1-1-monomers").unwrap();
+    let mut w = World::new(&s).unwrap();
+    w.run(s.run.transient_steps() + 10).unwrap();
+    let mut d = Drift::new(&w);
+    run(&mut w, &mut d, 200);
+    assert!(d.crossings.iter().all(|&(l, r)| l == 0 && r == 0), "{:?}", d.crossings);
+}

@@ -126,7 +126,9 @@ impl Observer for Drift {
             // names the few grains the exact test below needs to look at (any other is inside
             // its interior at the image its range was set for: the test would do nothing).
             let mut flagged = std::mem::take(&mut self.flagged);
-            self.fast.flagged_into(&world.grains.x, &world.grains.image, &mut flagged);
+            // (Over the grains it tracks: none before its window has started.)
+            let n = self.cell.len().min(world.grains.len());
+            self.fast.flagged_into(&world.grains.x[..n], &world.grains.image[..n], &mut flagged);
             {
                 let (gx, image, width) = (&world.grains.x, &world.grains.image, world.width());
                 for &g in &flagged {
