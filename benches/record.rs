@@ -14,24 +14,30 @@ fn main() {
 
 const STEPS: u64 = 300_000;
 
+/// Settled for 50 000 steps; the drift's measurement window starts there and outlasts the
+/// timed steps (a window that had already started would leave the drift idle).
 fn settled() -> World {
-    let s = Scene::load("table1-1-monomers").expect("preset");
+    let mut s = Scene::load("table1-1-monomers").expect("preset");
+    s.run.transient = Some(50_000.0 * s.run.dt);
+    s.run.duration = (50_000 + STEPS + 1000) as f64 * s.run.dt;
     let mut w = World::new(&s).expect("valid preset");
     w.run(50_000).expect("settles");
     w
 }
 
+/// As `ratchet run` steps: the drift observer, then the others after it.
 fn run(mut w: World, extra: &mut [&mut dyn Observer]) -> World {
     w.track_contacts = extra.iter().any(|o| o.wants_contacts());
     let mut drift = Drift::new(&w);
+    drift.observe(&w);
     for o in extra.iter_mut() {
-        o.observe(&w);
+        o.observe_after(&w, &drift);
     }
     for _ in 0..STEPS {
         w.step().unwrap();
         drift.observe(&w);
         for o in extra.iter_mut() {
-            o.observe(&w);
+            o.observe_after(&w, &drift);
         }
     }
     w

@@ -1,5 +1,6 @@
 //! Recording overhead, robust to a busy machine: the 200-monomer Table I scene, settled,
-//! stepped N times without and with the recorder at the default stride, alternating the two
+//! stepped N times with its drift observer (as `ratchet run` does) and without and with the
+//! recorder at the default stride, alternating the two
 //! R times (and the event detector alone, which the recorder runs, and the recorder into its
 //! in-memory sink, without rerun); prints the fastest and the median of each and their
 //! ratios. (The divan bench `cargo bench --bench record` measures the first two loops, one
@@ -17,15 +18,18 @@ use std::time::Instant;
 fn run(mut w: World, steps: u64, extra: &mut [&mut dyn Observer]) -> f64 {
     let t = Instant::now();
     w.track_contacts = extra.iter().any(|o| o.wants_contacts());
+    // As in `ratchet run`: the drift observer, its window starting now, and the others after
+    // it (the recorder's event detector takes the drift's crossing check).
     let mut drift = Drift::new(&w);
+    drift.observe(&w);
     for o in extra.iter_mut() {
-        o.observe(&w);
+        o.observe_after(&w, &drift);
     }
     for _ in 0..steps {
         w.step().unwrap();
         drift.observe(&w);
         for o in extra.iter_mut() {
-            o.observe(&w);
+            o.observe_after(&w, &drift);
         }
     }
     t.elapsed().as_secs_f64()
@@ -34,7 +38,11 @@ fn run(mut w: World, steps: u64, extra: &mut [&mut dyn Observer]) -> f64 {
 fn main() {
     let args: Vec<u64> = std::env::args().skip(1).map(|a| a.parse().expect("STEPS REPEATS")).collect();
     let (steps, repeats) = (args.first().copied().unwrap_or(100_000), args.get(1).copied().unwrap_or(9));
-    let s = Scene::load("table1-1-monomers").unwrap();
+    // Settled for 50 000 steps; the measurement window (the drift's) starts there and
+    // outlasts the timed steps.
+    let mut s = Scene::load("table1-1-monomers").unwrap();
+    s.run.transient = Some(50_000.0 * s.run.dt);
+    s.run.duration = 50_000.0 * s.run.dt + (steps as f64 + 1000.0) * s.run.dt;
     let mut w = World::new(&s).unwrap();
     w.run(50_000).unwrap();
     let path = std::env::temp_dir().join(format!("record-overhead-{}.rrd", std::process::id()));

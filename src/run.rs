@@ -47,7 +47,7 @@ pub fn start_run(scene: &Scene, extra: &mut [&mut dyn Observer]) -> Result<(Worl
     let mut drift = Drift::new(&world);
     drift.observe(&world);
     for o in extra.iter_mut() {
-        o.observe(&world);
+        o.observe_after(&world, &drift);
     }
     Ok((world, drift))
 }
@@ -93,7 +93,7 @@ pub fn run_loop(
         world.step()?;
         drift.observe(world);
         for o in extra.iter_mut() {
-            o.observe(world);
+            o.observe_after(world, drift);
         }
         if world.step % every == 0 {
             progress(world.step, total);

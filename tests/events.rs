@@ -252,3 +252,41 @@ fn a_drift_made_after_its_window_started_counts_nothing() {
     run(&mut w, &mut d, 200);
     assert!(d.crossings.iter().all(|&(l, r)| l == 0 && r == 0), "{:?}", d.crossings);
 }
+
+/// The event detector takes the drift observer's crossing check when it runs after it at the
+/// same steps (as in `ratchet run`), and finds exactly the events it finds on its own: the
+/// 200 monomers, the 100 + 50 mixture and reversed teeth, with the measurement window (the
+/// drift's checks) starting on and off the detector's check steps.
+#[test]
+fn events_taken_from_the_drift_check_are_the_events_found_alone() {
+    use grain_ratchet::observe::drift::Drift;
+    for (name, reversed, transient_steps, steps) in
+        [("table1-1-monomers", false, 2000u64, 8000u64), ("table1-5-mono-di", true, 2000, 8000), ("table1-1-monomers", false, 2001, 6000)]
+    {
+        let mut s = Scene::load(name).unwrap();
+        s.base.reversed = reversed;
+        s.run.transient = Some(transient_steps as f64 * s.run.dt);
+        s.run.duration = 20_000.0 * s.run.dt;
+        let mut w = World::new(&s).unwrap();
+        w.track_contacts = true;
+        let (mut alone, mut after, mut drift) = (Events::new(&w), Events::new(&w), Drift::new(&w));
+        alone.observe(&w);
+        drift.observe(&w);
+        after.observe_after(&w, &drift);
+        for _ in 0..steps {
+            w.step().unwrap();
+            alone.observe(&w);
+            drift.observe(&w);
+            after.observe_after(&w, &drift);
+        }
+        assert!(alone.list.len() > 100, "{name}: {} events", alone.list.len());
+        assert_eq!(alone.list, after.list, "{name}, transient {transient_steps}");
+        assert_eq!(alone.followed_checks, 0);
+        if transient_steps % 2 == 0 {
+            // Every check from the window's start on: (steps − transient) / 2 of them.
+            assert_eq!(after.followed_checks, (steps - transient_steps) / 2, "{name}");
+        } else {
+            assert_eq!(after.followed_checks, 0, "drift checks on the other steps");
+        }
+    }
+}

@@ -43,6 +43,12 @@ pub struct Drift {
     /// (left, right) crossings per species within the measurement window.
     pub crossings: Vec<(u64, u64)>,
     dt: f64,
+    /// The last crossing check: its step, how many checks so far, and the cell changes it
+    /// found, (grain, old cell, new cell) in grain order (an event detector that checks at
+    /// the same steps takes these instead of checking again: `Events::observe_after`).
+    pub(crate) checked_at: Option<u64>,
+    pub(crate) checks: u64,
+    pub(crate) moves: Vec<(u32, i64, i64)>,
 }
 
 impl Drift {
@@ -68,6 +74,9 @@ impl Drift {
             flagged: Vec::new(),
             crossings: vec![(0, 0); ns],
             dt: world.dt,
+            checked_at: None,
+            checks: 0,
+            moves: Vec::new(),
         }
     }
 
@@ -85,6 +94,16 @@ impl Drift {
 
     fn set_fast(&mut self, world: &World, g: usize) {
         self.fast.set(g, self.interior[g], world.grains.image[g], world.width());
+    }
+
+    /// Steps between crossing checks.
+    pub(crate) fn stride(&self) -> u64 {
+        self.stride
+    }
+
+    /// Each grain's cell at the last crossing check (empty before the window starts).
+    pub(crate) fn cells(&self) -> &[i64] {
+        &self.cell
     }
 
     fn unwrapped(world: &World) -> impl Iterator<Item = f64> + '_ {
@@ -125,6 +144,9 @@ impl Observer for Drift {
             // Most checks find every grain inside its cell: one vectorised pass says so, and
             // names the few grains the exact test below needs to look at (any other is inside
             // its interior at the image its range was set for: the test would do nothing).
+            self.checked_at = Some(step);
+            self.checks += 1;
+            self.moves.clear();
             let mut flagged = std::mem::take(&mut self.flagged);
             // (Over the grains it tracks: none before its window has started.)
             let n = self.cell.len().min(world.grains.len());
@@ -144,6 +166,7 @@ impl Observer for Drift {
                     let c = prof.cell_of(x);
                     let old = self.cell[g];
                     if c != old {
+                        self.moves.push((g as u32, old, c));
                         let e = &mut self.crossings[self.species[g] as usize];
                         if c > old { e.1 += (c - old) as u64 } else { e.0 += (old - c) as u64 }
                         self.cell[g] = c;

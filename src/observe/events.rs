@@ -21,6 +21,7 @@
 
 use super::Observer;
 use crate::sim::World;
+use super::drift::Drift;
 use super::range_filter::RangeFilter;
 use crate::sim::world::TipContact;
 use serde::Serialize;
@@ -186,6 +187,13 @@ pub struct Events {
     /// Scratch: the grains the pre-filter flagged.
     flagged: Vec<u32>,
     started: bool,
+    /// Whether the last check took the drift observer's (see `follow`), and the count of
+    /// its checks then (not saved: a resumed detector checks for itself until it is in step
+    /// again).
+    following: bool,
+    consumed: u64,
+    /// Crossing checks taken from the drift observer so far (diagnostics, tests).
+    pub followed_checks: u64,
 }
 
 /// The x range of the cell containing x, shrunk by 1e-9 on both sides (a grain found outside
@@ -226,6 +234,9 @@ impl Events {
             bounds: Vec::new(),
             fast: RangeFilter::default(),
             flagged: Vec::new(),
+            following: false,
+            consumed: 0,
+            followed_checks: 0,
             started: false,
         }
     }
@@ -345,12 +356,9 @@ impl Events {
     }
 }
 
-impl Observer for Events {
-    fn wants_contacts(&self) -> bool {
-        true
-    }
-
-    fn observe(&mut self, world: &World) {
+impl Events {
+    /// One step of detection; `drift` is the run's drift observer, which has seen this step.
+    fn observe_with(&mut self, world: &World, drift: Option<&Drift>) {
         let step = world.step;
         let w = world.width();
         if !self.started {
@@ -445,10 +453,15 @@ impl Observer for Events {
         }
         // Crossings: a grain still inside its cell's x range has crossed nothing.
         let check = step.is_multiple_of(self.crossing_stride);
-        if check && !self.fast.covers(self.bounds.len()) {
+        // The drift observer's check of this very step, when it is in step with ours.
+        let followed = check && drift.is_some_and(|d| self.follow(world, d));
+        if check && !followed {
+            self.following = false;
+        }
+        if check && !followed && !self.fast.covers(self.bounds.len()) {
             self.set_all_fast(world);
         }
-        if check {
+        if check && !followed {
             // Only the grains the pre-filter flags: any other is inside its cell's range at
             // the image the range was set for (the exact test would do nothing for it).
             let mut flagged = std::mem::take(&mut self.flagged);
@@ -469,21 +482,78 @@ impl Observer for Events {
                 self.bounds[g] = cell_range(&world.profile, x);
                 self.set_fast(world, g);
                 if c != old {
-                    // Cell k lies between tip k and tip k + 1 (in increasing x).
-                    if c > old {
-                        for t in old + 1..=c {
-                            self.push(step, g as u32, EventKind::Crossing { right: true, tip: t.rem_euclid(teeth) });
-                        }
-                    } else {
-                        for t in (c + 1..=old).rev() {
-                            self.push(step, g as u32, EventKind::Crossing { right: false, tip: t.rem_euclid(teeth) });
-                        }
-                    }
-                    self.cell[g] = c;
+                    self.crossed(step, g, old, c, teeth);
                 }
             }
             self.flagged = flagged;
         }
+    }
+
+    /// Grain g went from cell `old` to cell `c` (≠ old) at `step`: one crossing per tip.
+    fn crossed(&mut self, step: u64, g: usize, old: i64, c: i64, teeth: i64) {
+        // Cell k lies between tip k and tip k + 1 (in increasing x).
+        if c > old {
+            for t in old + 1..=c {
+                self.push(step, g as u32, EventKind::Crossing { right: true, tip: t.rem_euclid(teeth) });
+            }
+        } else {
+            for t in (c + 1..=old).rev() {
+                self.push(step, g as u32, EventKind::Crossing { right: false, tip: t.rem_euclid(teeth) });
+            }
+        }
+        self.cell[g] = c;
+    }
+
+    /// Take this step's crossings from the drift observer's check of the same step, if it
+    /// checked at this step, at our stride, and its cells before the check were ours (it
+    /// checks the same cells, so both see the same changes; ours are kept in step with its
+    /// every check from then on). Returns false, having changed nothing, otherwise.
+    fn follow(&mut self, world: &World, d: &Drift) -> bool {
+        let step = world.step;
+        let n = self.cell.len();
+        if d.checked_at != Some(step) || d.stride() != self.crossing_stride || d.cells().len() != n || !self.started {
+            return false;
+        }
+        if !(self.following && d.checks == self.consumed + 1) {
+            // In step only if the drift's cells before this check (its changes undone) are ours.
+            let mut moves = d.moves.iter().peekable();
+            for (g, (&now, &ours)) in d.cells().iter().zip(&self.cell).enumerate() {
+                let before = moves.next_if(|m| m.0 as usize == g).map_or(now, |m| m.1);
+                if before != ours {
+                    return false;
+                }
+            }
+        }
+        let teeth = self.teeth.max(1);
+        let w = world.width();
+        for &(g, old, c) in &d.moves {
+            let g = g as usize;
+            debug_assert_eq!(self.cell[g], old);
+            // Our pre-filter's range follows, as our own check would have set it.
+            self.bounds[g] = cell_range(&world.profile, world.grains.x_unwrapped(g, w));
+            if self.fast.covers(n) {
+                self.set_fast(world, g);
+            }
+            self.crossed(step, g, old, c, teeth);
+        }
+        self.following = true;
+        self.consumed = d.checks;
+        self.followed_checks += 1;
+        true
+    }
+}
+
+impl Observer for Events {
+    fn wants_contacts(&self) -> bool {
+        true
+    }
+
+    fn observe(&mut self, world: &World) {
+        self.observe_with(world, None);
+    }
+
+    fn observe_after(&mut self, world: &World, drift: &Drift) {
+        self.observe_with(world, Some(drift));
     }
 
     fn save_state(&self, e: &mut crate::persist::Enc) {

@@ -12,6 +12,13 @@ use crate::sim::World;
 pub trait Observer {
     fn observe(&mut self, world: &World);
 
+    /// [`Observer::observe`] called by a run loop right after its drift observer has seen the
+    /// same step: an observer that can reuse the drift's work (its cell-crossing check) does.
+    /// Same results as `observe`.
+    fn observe_after(&mut self, world: &World, _drift: &drift::Drift) {
+        self.observe(world);
+    }
+
     /// True if this observer reads the base-contact bookkeeping (`World::touch`), which the
     /// core fills only when some observer asks for it.
     fn wants_contacts(&self) -> bool {
@@ -48,6 +55,9 @@ impl<T: Observer> OnFirst<T> {
 impl<T: Observer> Observer for OnFirst<T> {
     fn observe(&mut self, world: &World) {
         self.inner.get_or_insert_with(|| (self.build)(world)).observe(world);
+    }
+    fn observe_after(&mut self, world: &World, drift: &drift::Drift) {
+        self.inner.get_or_insert_with(|| (self.build)(world)).observe_after(world, drift);
     }
     fn wants_contacts(&self) -> bool {
         self.contacts

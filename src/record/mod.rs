@@ -343,7 +343,7 @@ impl<S: Sink> Recorder<S> {
         (self.window.0..=self.window.1).contains(&step)
     }
 
-    fn try_observe(&mut self, world: &World) -> Result<()> {
+    fn try_observe(&mut self, world: &World, drift: Option<&crate::observe::drift::Drift>) -> Result<()> {
         if self.events.is_none() {
             self.events = Some(Events::new(world));
             self.layers = Some(Layers::new(world));
@@ -356,7 +356,10 @@ impl<S: Sink> Recorder<S> {
             self.sink.begin(&StaticScene::from_world(world))?;
         }
         let (events, layers) = (self.events.as_mut().unwrap(), self.layers.as_mut().unwrap());
-        events.observe(world);
+        match drift {
+            Some(d) => events.observe_after(world, d),
+            None => events.observe(world),
+        }
         layers.observe(world);
         let step = world.step;
         if step.is_multiple_of(self.opts.every) && self.in_window(step) {
@@ -448,7 +451,16 @@ impl<S: Sink> Observer for Recorder<S> {
         if self.error.is_some() {
             return;
         }
-        if let Err(e) = self.try_observe(world) {
+        if let Err(e) = self.try_observe(world, None) {
+            self.error = Some(e);
+        }
+    }
+
+    fn observe_after(&mut self, world: &World, drift: &crate::observe::drift::Drift) {
+        if self.error.is_some() {
+            return;
+        }
+        if let Err(e) = self.try_observe(world, Some(drift)) {
             self.error = Some(e);
         }
     }
