@@ -9,7 +9,9 @@
 use grain_ratchet::analysis::golden::{self, GoldenFile};
 
 fn load() -> GoldenFile {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/drift_signs.toml");
+    // Where cargo runs the test from (set at run time), not where it was compiled.
+    let root = std::env::var_os("CARGO_MANIFEST_DIR").map_or_else(|| std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")), std::path::PathBuf::from);
+    let path = root.join("tests/golden/drift_signs.toml");
     toml::from_str(&std::fs::read_to_string(path).expect("golden file")).expect("golden file parses")
 }
 

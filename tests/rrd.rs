@@ -150,7 +150,9 @@ fn the_window_and_the_stride_bound_what_is_recorded() {
 }
 
 fn golden_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
+    // Where cargo runs the test from (set at run time), not where it was compiled: a target
+    // directory shared between checkouts can hold a binary built in another one.
+    std::env::var_os("CARGO_MANIFEST_DIR").map_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")), PathBuf::from).join("tests/golden")
 }
 
 /// The regenerate command of tests/golden/README.md, writing `rrd` and `out`.

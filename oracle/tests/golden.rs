@@ -6,8 +6,10 @@ use std::path::PathBuf;
 
 use oracle::golden::{Stepper, cases, file_name, parse, render};
 
+// The directory cargo runs this from (set at run time), not the one it was compiled in: a
+// target directory shared between checkouts can hold a binary built in another one.
 fn dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("golden")
+    std::env::var_os("CARGO_MANIFEST_DIR").map_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")), PathBuf::from).join("golden")
 }
 
 #[test]
