@@ -221,16 +221,18 @@ impl NeighborList {
             for a in lo..hi {
                 let here = Probe { p: items[a] as usize, x: sorted[a].0, y: sorted[a].1, grain: sorted[a].2 };
                 let (b0, b1) = (a + 1, own_end.max(a + 1));
+                let (own_items, own_sorted) = (&items[b0..b1], &sorted[b0..b1]);
                 k = if zero_shift {
-                    here.scan_near(si, sj, ss, k, &items[b0..b1], &sorted[b0..b1], c2)
+                    here.scan::<false>(si, sj, ss, k, own_items, own_sorted, width, c2)
                 } else {
-                    here.scan(si, sj, ss, k, &items[b0..b1], &sorted[b0..b1], width, c2)
+                    here.scan::<true>(si, sj, ss, k, own_items, own_sorted, width, c2)
                 };
                 for &(lo, hi, wraps) in runs {
+                    let (run_items, run_sorted) = (&items[lo..hi], &sorted[lo..hi]);
                     k = if zero_shift && !wraps {
-                        here.scan_near(si, sj, ss, k, &items[lo..hi], &sorted[lo..hi], c2)
+                        here.scan::<false>(si, sj, ss, k, run_items, run_sorted, width, c2)
                     } else {
-                        here.scan(si, sj, ss, k, &items[lo..hi], &sorted[lo..hi], width, c2)
+                        here.scan::<true>(si, sj, ss, k, run_items, run_sorted, width, c2)
                     };
                 }
             }
@@ -287,10 +289,12 @@ impl Probe {
     /// of another grain within the listing distance (c2 its square), in run order, into the
     /// slots from `k` on; returns the new count. Branch free: every candidate is written at
     /// slot k and k advanced by whether it is listed (the pair test is unpredictable; a
-    /// branch on it mispredicts). The slots hold at least k + the run's length.
+    /// branch on it mispredicts). The slots hold at least k + the run's length. Without
+    /// `MIN_IMAGE` (a run whose sub-grains are all less than Λ/2 away in x) the shift is 0,
+    /// stored with the sign it would have had.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn scan(
+    fn scan<const MIN_IMAGE: bool>(
         &self,
         si: &mut [std::mem::MaybeUninit<u32>],
         sj: &mut [std::mem::MaybeUninit<u32>],
@@ -308,7 +312,7 @@ impl Probe {
         for (&q, &(xq, yq, gq)) in items[..m].iter().zip(&sorted[..m]) {
             let q = q as usize;
             let dx = self.x - xq;
-            let shift = min_image_shift(dx, width);
+            let shift = if MIN_IMAGE { min_image_shift(dx, width) } else { 0.0 };
             let dxs = dx + shift;
             let dy = self.y - yq;
             let keep = (self.grain != gq) & (dxs * dxs + dy * dy < c2);
@@ -316,43 +320,6 @@ impl Probe {
             let (a, bq) = if first { (self.p, q) } else { (q, self.p) };
             let s = if first { shift } else { -shift };
             // SAFETY: k < (k at entry) + m ≤ the slots' length (asserted above).
-            unsafe {
-                si.get_unchecked_mut(k).write(a as u32);
-                sj.get_unchecked_mut(k).write(bq as u32);
-                ss.get_unchecked_mut(k).write(s);
-            }
-            k += keep as usize;
-        }
-        k
-    }
-}
-
-impl Probe {
-    /// [`Probe::scan`] for a run whose sub-grains are all less than Λ/2 away in x, without
-    /// the minimum-image test: the shift is 0 (stored with the sign `scan` gives it).
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn scan_near(
-        &self,
-        si: &mut [std::mem::MaybeUninit<u32>],
-        sj: &mut [std::mem::MaybeUninit<u32>],
-        ss: &mut [std::mem::MaybeUninit<f64>],
-        mut k: usize,
-        items: &[u32],
-        sorted: &[(f64, f64, u32)],
-        c2: f64,
-    ) -> usize {
-        let m = items.len().min(sorted.len());
-        assert!(k + m <= si.len().min(sj.len()).min(ss.len()));
-        for (&q, &(xq, yq, gq)) in items[..m].iter().zip(&sorted[..m]) {
-            let q = q as usize;
-            let dx = self.x - xq;
-            let dy = self.y - yq;
-            let keep = (self.grain != gq) & (dx * dx + dy * dy < c2);
-            let first = self.p < q;
-            let (a, bq) = if first { (self.p, q) } else { (q, self.p) };
-            let s = if first { 0.0 } else { -0.0 };
-            // SAFETY: as in `scan`.
             unsafe {
                 si.get_unchecked_mut(k).write(a as u32);
                 sj.get_unchecked_mut(k).write(bq as u32);
