@@ -15,8 +15,31 @@ use grain_ratchet::record::{RecordOptions, Recorder};
 use grain_ratchet::{Scene, World};
 use std::time::Instant;
 
-fn run(mut w: World, steps: u64, extra: &mut [&mut dyn Observer]) -> f64 {
-    let t = Instant::now();
+/// CPU time of the calling thread so far, in seconds (Linux: `/proc/thread-self/schedstat`,
+/// which leaves out the time the hypervisor gave the core to someone else; None elsewhere).
+fn thread_cpu() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    Some(s.split_whitespace().next()?.parse::<u64>().ok()? as f64 * 1e-9)
+}
+
+/// Wall and simulation-thread CPU time since `start`.
+struct Clock(Instant, Option<f64>);
+
+impl Clock {
+    fn start() -> Self {
+        Clock(Instant::now(), thread_cpu())
+    }
+    fn stop(&self) -> (f64, f64) {
+        let cpu = match (self.1, thread_cpu()) {
+            (Some(a), Some(b)) => b - a,
+            _ => f64::NAN,
+        };
+        (self.0.elapsed().as_secs_f64(), cpu)
+    }
+}
+
+fn run(mut w: World, steps: u64, extra: &mut [&mut dyn Observer]) -> (f64, f64) {
+    let t = Clock::start();
     w.track_contacts = extra.iter().any(|o| o.wants_contacts());
     // As in `ratchet run`: the drift observer, its window starting now, and the others after
     // it (the recorder's event detector takes the drift's crossing check).
@@ -32,7 +55,7 @@ fn run(mut w: World, steps: u64, extra: &mut [&mut dyn Observer]) -> f64 {
             o.observe_after(&w, &drift);
         }
     }
-    t.elapsed().as_secs_f64()
+    t.stop()
 }
 
 fn main() {
@@ -47,23 +70,33 @@ fn main() {
     w.run(50_000).unwrap();
     let path = std::env::temp_dir().join(format!("record-overhead-{}.rrd", std::process::id()));
     let (mut plain, mut rec, mut ev, mut ms) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    // The simulation thread's CPU time of the plain and the recorded loops.
+    let (mut plain_cpu, mut rec_cpu, mut finish) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 0..repeats {
-        plain.push(run(w.clone(), steps, &mut []));
+        let (wall, cpu) = run(w.clone(), steps, &mut []);
+        plain.push(wall);
+        plain_cpu.push(cpu);
         // The event detection alone (the recorder runs the same detector).
         let mut e = grain_ratchet::observe::events::Events::new(&w);
-        ev.push(run(w.clone(), steps, &mut [&mut e]));
+        ev.push(run(w.clone(), steps, &mut [&mut e]).0);
         // The recorder without rerun: its in-memory sink (which keeps a copy of the last frame).
-        let t = Instant::now();
+        let t = Clock::start();
         let mut m = Recorder::new(grain_ratchet::record::MemorySink::default(), RecordOptions::default());
         run(w.clone(), steps, &mut [&mut m]);
         m.finish().unwrap();
-        ms.push(t.elapsed().as_secs_f64());
-        let t = Instant::now();
+        ms.push(t.stop().0);
+        let t = Clock::start();
         let mut r = Recorder::new(RerunSink::new(&path), RecordOptions::default());
         run(w.clone(), steps, &mut [&mut r]);
+        let f = Instant::now();
         r.finish().unwrap();
-        rec.push(t.elapsed().as_secs_f64());
+        finish.push(f.elapsed().as_secs_f64());
+        let (wall, cpu) = t.stop();
+        rec.push(wall);
+        rec_cpu.push(cpu);
     }
+    let mut cpu_ratios: Vec<f64> = rec_cpu.iter().zip(&plain_cpu).map(|(r, p)| r / p).collect();
+    cpu_ratios.sort_by(f64::total_cmp);
     // Each round runs its loops back to back: the ratio within a round is robust to the
     // machine's speed drifting between rounds.
     let mut ratios: Vec<f64> = rec.iter().zip(&plain).map(|(r, p)| r / p).collect();
@@ -87,5 +120,18 @@ fn main() {
         100.0 * (ratios[ratios.len() / 2] - 1.0),
         100.0 * (ratios[ratios.len() / 4] - 1.0),
         100.0 * (ratios[(3 * ratios.len()) / 4] - 1.0)
+    );
+    let ((pcf, pcm), (rcf, rcm)) = (stats(&mut plain_cpu), stats(&mut rec_cpu));
+    let (ff, fm) = stats(&mut finish);
+    println!("  closing the recording (Recorder::finish, in the recorded time): fastest {:.1} ms, median {:.1} ms", ff * 1e3, fm * 1e3);
+    println!(
+        "  simulation thread's CPU time (without the time the hypervisor took): plain fastest {:.1} ms, median {:.1} ms; recorded {:.1} ms, {:.1} ms; overhead fastest {:+.1}%, median {:+.1}%, per-round median {:+.1}%",
+        pcf * 1e3,
+        pcm * 1e3,
+        rcf * 1e3,
+        rcm * 1e3,
+        100.0 * (rcf / pcf - 1.0),
+        100.0 * (rcm / pcm - 1.0),
+        100.0 * (cpu_ratios[cpu_ratios.len() / 2] - 1.0)
     );
 }
