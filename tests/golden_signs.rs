@@ -6,12 +6,12 @@
 //! 0.1 cm/s), and reversing the teeth must flip every sign. The cases run in parallel on all
 //! cores.
 
+mod common;
+
 use grain_ratchet::analysis::golden::{self, GoldenFile};
 
 fn load() -> GoldenFile {
-    // Where cargo runs the test from (set at run time), not where it was compiled.
-    let root = std::env::var_os("CARGO_MANIFEST_DIR").map_or_else(|| std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")), std::path::PathBuf::from);
-    let path = root.join("tests/golden/drift_signs.toml");
+    let path = common::repo_path("tests/golden/drift_signs.toml");
     toml::from_str(&std::fs::read_to_string(path).expect("golden file")).expect("golden file parses")
 }
 

@@ -6,6 +6,8 @@
 
 #![cfg(feature = "rerun")]
 
+mod common;
+
 use grain_ratchet::record::rerun::RerunSink;
 use grain_ratchet::record::rrd::{self, Contents};
 use grain_ratchet::record::{RecordOptions, Recorder, Window};
@@ -150,9 +152,7 @@ fn the_window_and_the_stride_bound_what_is_recorded() {
 }
 
 fn golden_dir() -> PathBuf {
-    // Where cargo runs the test from (set at run time), not where it was compiled: a target
-    // directory shared between checkouts can hold a binary built in another one.
-    std::env::var_os("CARGO_MANIFEST_DIR").map_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")), PathBuf::from).join("tests/golden")
+    common::repo_path("tests/golden")
 }
 
 /// The regenerate command of tests/golden/README.md, writing `rrd` and `out`.

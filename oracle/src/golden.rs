@@ -213,6 +213,15 @@ pub fn parse(text: &str) -> Vec<(u64, [i128; 4])> {
 }
 
 /// Writes all golden files into `dir`.
+/// The golden files' directory, oracle/golden, in the checkout cargo runs from
+/// (CARGO_MANIFEST_DIR at run time), not the one this was compiled in: a target directory
+/// shared between checkouts can hold a binary built in another one.
+pub fn dir() -> std::path::PathBuf {
+    std::env::var_os("CARGO_MANIFEST_DIR")
+        .map_or_else(|| std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")), std::path::PathBuf::from)
+        .join("golden")
+}
+
 pub fn write_all(dir: &std::path::Path) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     for case in cases() {

@@ -2,15 +2,7 @@
 //! byte with `oracle/golden/*.txt`. With `ORACLE_REGEN=1` the files are rewritten
 //! instead (see `oracle::golden::REGEN_COMMAND`).
 
-use std::path::PathBuf;
-
-use oracle::golden::{Stepper, cases, file_name, parse, render};
-
-// The directory cargo runs this from (set at run time), not the one it was compiled in: a
-// target directory shared between checkouts can hold a binary built in another one.
-fn dir() -> PathBuf {
-    std::env::var_os("CARGO_MANIFEST_DIR").map_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")), PathBuf::from).join("golden")
-}
+use oracle::golden::{Stepper, cases, dir, file_name, parse, render};
 
 #[test]
 fn golden_files_match_byte_for_byte() {

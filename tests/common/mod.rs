@@ -3,6 +3,14 @@
 
 use grain_ratchet::Scene;
 use grain_ratchet::sim::init::Placed;
+use std::path::PathBuf;
+
+/// `rel` inside the checkout cargo runs the test from (CARGO_MANIFEST_DIR at run time), not
+/// the one the test was compiled in: a target directory shared between checkouts can hold a
+/// test binary built in another one.
+pub fn repo_path(rel: &str) -> PathBuf {
+    std::env::var_os("CARGO_MANIFEST_DIR").map_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")), PathBuf::from).join(rel)
+}
 
 /// A scene of the given species in mid-air far above a still, flat base: gravity, drag and
 /// the base are out of the picture unless a test puts them back.
