@@ -4,9 +4,9 @@
 //!
 //! Each grain's range is kept in the box frame (x wrapped into [0, Λ)) for the periodic image
 //! it had when the range was set, narrowed by [`MARGIN`] at both ends. One pass over the grains
-//! (integer XORs of the images and comparisons, no conversion of the image count) then says
-//! whether some grain may be outside its range, or has changed image; only then does the
-//! caller run its exact test on the unwrapped x. The filter is conservative: a grain inside
+//! (integer XORs of the images and comparisons, no conversion of the image count) then names
+//! the grains that may be outside their range, or have changed image; the caller runs its
+//! exact test on the unwrapped x of those only. The filter is conservative: a grain inside
 //! the narrowed box-frame range is inside the exact range, whatever the rounding of
 //! x + image · Λ (far below the margin), for closed and half-open ranges alike.
 
@@ -56,31 +56,13 @@ impl RangeFilter {
         self.image[g]
     }
 
-    /// Conservative: true if some grain (box-frame x, periodic image) may lie outside its
-    /// range, has changed image since its range was set, or has no range.
-    pub fn any_outside(&self, x: &[f64], image: &[i64]) -> bool {
-        let n = x.len();
-        if !self.covers(n) || image.len() != n {
-            return true;
-        }
-        let (lo, hi, fim) = (&self.lo[..n], &self.hi[..n], &self.image[..n]);
-        // Integer ORs of XORs and of the comparisons' bits: this vectorises on baseline
-        // x86-64 (which has no 64-bit integer compare in SIMD).
-        let (mut moved, mut out) = (0u64, 0u64);
-        for k in 0..n {
-            moved |= (image[k] ^ fim[k]) as u64;
-            out |= ((x[k] < lo[k]) | (x[k] >= hi[k])) as u64;
-        }
-        (moved | out) != 0
-    }
-}
-
-impl RangeFilter {
-    /// The grains [`any_outside`](Self::any_outside) would flag, in increasing order, into
-    /// `out` (cleared first): every grain when it holds no range for each of them. Chunks of
-    /// grains are tested with the same vectorised pass, and only a chunk with a flag is looked
-    /// at grain by grain, so that a caller's exact test runs on a few grains instead of all
-    /// of them whenever one has moved.
+    /// Conservatively, the grains (box-frame x, periodic image) that may lie outside their
+    /// range or have changed image since it was set, in increasing order, into `out` (cleared
+    /// first): every grain when it holds no range for each of them. Chunks of grains are
+    /// tested in one vectorised pass each (integer ORs of XORs and of the comparisons' bits:
+    /// baseline x86-64 has no 64-bit integer compare in SIMD), and only a chunk with a flag is
+    /// looked at grain by grain, so that a caller's exact test runs on a few grains instead of
+    /// all of them whenever one has moved.
     pub fn flagged_into(&self, x: &[f64], image: &[i64], out: &mut Vec<u32>) {
         out.clear();
         let n = x.len();
@@ -121,31 +103,35 @@ impl RangeFilter {
 mod tests {
     use super::*;
 
+    fn flagged(f: &RangeFilter, x: &[f64], image: &[i64]) -> Vec<u32> {
+        let mut out = Vec::new();
+        f.flagged_into(x, image, &mut out);
+        out
+    }
+
     #[test]
     fn flags_leaving_grains_and_image_changes_only() {
         let width = 20.0;
         let mut f = RangeFilter::default();
-        assert!(f.any_outside(&[1.0], &[0]), "no range yet");
+        assert_eq!(flagged(&f, &[1.0], &[0]), [0], "no range yet");
         f.resize(2);
         // Grain 0 in [1, 2) at image 0; grain 1 in [41, 42) unwrapped, at image 2 (box x 1.5).
         f.set(0, (1.0, 2.0), 0, width);
         f.set(1, (41.0, 42.0), 2, width);
-        assert!(!f.any_outside(&[1.5, 1.5], &[0, 2]));
-        assert!(f.any_outside(&[2.0, 1.5], &[0, 2]), "at the half-open end");
-        assert!(f.any_outside(&[0.99, 1.5], &[0, 2]));
-        assert!(f.any_outside(&[1.5, 1.5], &[0, 1]), "image changed");
-        assert!(f.any_outside(&[1.5, 1.0 + 0.5 * MARGIN], &[0, 2]), "within the margin");
+        assert!(flagged(&f, &[1.5, 1.5], &[0, 2]).is_empty());
+        assert_eq!(flagged(&f, &[2.0, 1.5], &[0, 2]), [0], "at the half-open end");
+        assert_eq!(flagged(&f, &[0.99, 1.5], &[0, 2]), [0]);
+        assert_eq!(flagged(&f, &[1.5, 1.5], &[0, 1]), [1], "image changed");
+        assert_eq!(flagged(&f, &[1.5, 1.0 + 0.5 * MARGIN], &[0, 2]), [1], "within the margin");
         assert_eq!(f.image(1), 2);
     }
 
     #[test]
-    fn flagged_lists_what_any_outside_sees() {
+    fn flagged_lists_the_grains_in_every_chunk() {
         let width = 20.0;
         let mut f = RangeFilter::default();
-        let mut out = Vec::new();
-        f.flagged_into(&[1.0, 2.0], &[0, 0], &mut out);
-        assert_eq!(out, [0, 1], "no range yet: every grain");
-        // 40 grains (three chunks), each in [g/4, g/4 + 1) at image 0.
+        assert_eq!(flagged(&f, &[1.0, 2.0], &[0, 0]), [0, 1], "no range yet: every grain");
+        // 40 grains (two full chunks and a partial one), each in [g/4, g/4 + 1) at image 0.
         let n = 40;
         f.resize(n);
         for g in 0..n {
@@ -153,13 +139,10 @@ mod tests {
         }
         let mut x: Vec<f64> = (0..n).map(|g| g as f64 / 4.0 + 0.5).collect();
         let mut image = vec![0i64; n];
-        f.flagged_into(&x, &image, &mut out);
-        assert!(out.is_empty() && !f.any_outside(&x, &image));
+        assert!(flagged(&f, &x, &image).is_empty());
         x[3] += 0.6;
         x[17] -= 0.6;
         image[39] = 1;
-        f.flagged_into(&x, &image, &mut out);
-        assert_eq!(out, [3, 17, 39]);
-        assert!(f.any_outside(&x, &image));
+        assert_eq!(flagged(&f, &x, &image), [3, 17, 39]);
     }
 }
