@@ -220,6 +220,9 @@ impl NeighborList {
             let mut k = 0;
             for a in lo..hi {
                 let here = Probe { p: items[a] as usize, x: sorted[a].0, y: sorted[a].1, grain: sorted[a].2 };
+                // The own run first, then the others, each dispatched here: folding the two into
+                // one loop over a chained iterator, or one closure, made the build 4% and 20%
+                // more instructions (callgrind, flat 200 monomers).
                 let (b0, b1) = (a + 1, own_end.max(a + 1));
                 let (own_items, own_sorted) = (&items[b0..b1], &sorted[b0..b1]);
                 k = if zero_shift {
@@ -259,7 +262,6 @@ impl NeighborList {
         self.i.is_empty()
     }
 }
-
 
 /// The x shift (−Λ, 0 or +Λ) that makes dx the minimum image, for |dx| < 1.5 Λ (sub-grain
 /// x never strays more than a grain length outside [0, Λ) between wraps). Comparisons, not
