@@ -151,28 +151,26 @@ impl Observer for Drift {
             // (Over the grains it tracks: none before its window has started.)
             let n = self.cell.len().min(world.grains.len());
             self.fast.flagged_into(&world.grains.x[..n], &world.grains.image[..n], &mut flagged);
-            {
-                let (gx, image, width) = (&world.grains.x, &world.grains.image, world.width());
-                for &g in &flagged {
-                    let g = g as usize;
-                    let x = gx[g] + image[g] as f64 * width;
-                    let (lo, hi) = self.interior[g];
-                    if lo <= x && x <= hi {
-                        if image[g] != self.fast.image(g) {
-                            self.set_fast(world, g);
-                        }
-                        continue;
-                    }
-                    let c = prof.cell_of(x);
-                    let old = self.cell[g];
-                    if c != old {
-                        self.moves.push((g as u32, old, c));
-                        let e = &mut self.crossings[self.species[g] as usize];
-                        if c > old { e.1 += (c - old) as u64 } else { e.0 += (old - c) as u64 }
-                        self.cell[g] = c;
-                        self.interior[g] = prof.cell_interior(c);
+            let (gx, image, width) = (&world.grains.x, &world.grains.image, world.width());
+            for &g in &flagged {
+                let g = g as usize;
+                let x = gx[g] + image[g] as f64 * width;
+                let (lo, hi) = self.interior[g];
+                if lo <= x && x <= hi {
+                    if image[g] != self.fast.image(g) {
                         self.set_fast(world, g);
                     }
+                    continue;
+                }
+                let c = prof.cell_of(x);
+                let old = self.cell[g];
+                if c != old {
+                    self.moves.push((g as u32, old, c));
+                    let e = &mut self.crossings[self.species[g] as usize];
+                    if c > old { e.1 += (c - old) as u64 } else { e.0 += (old - c) as u64 }
+                    self.cell[g] = c;
+                    self.interior[g] = prof.cell_interior(c);
+                    self.set_fast(world, g);
                 }
             }
             self.flagged = flagged;

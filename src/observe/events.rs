@@ -354,9 +354,7 @@ impl Events {
             self.set_fast(world, g);
         }
     }
-}
 
-impl Events {
     /// One step of detection; `drift` is the run's drift observer, which has seen this step.
     fn observe_with(&mut self, world: &World, drift: Option<&Drift>) {
         let step = world.step;
@@ -452,16 +450,12 @@ impl Events {
             }
         }
         // Crossings: a grain still inside its cell's x range has crossed nothing.
-        let check = step.is_multiple_of(self.crossing_stride);
-        // The drift observer's check of this very step, when it is in step with ours.
-        let followed = check && drift.is_some_and(|d| self.follow(world, d));
-        if check && !followed {
+        // The drift observer's check of this very step is taken when it is in step with ours.
+        if step.is_multiple_of(self.crossing_stride) && !drift.is_some_and(|d| self.follow(world, d)) {
             self.following = false;
-        }
-        if check && !followed && !self.fast.covers(self.bounds.len()) {
-            self.set_all_fast(world);
-        }
-        if check && !followed {
+            if !self.fast.covers(self.bounds.len()) {
+                self.set_all_fast(world);
+            }
             // Only the grains the pre-filter flags: any other is inside its cell's range at
             // the image the range was set for (the exact test would do nothing for it).
             let mut flagged = std::mem::take(&mut self.flagged);

@@ -132,7 +132,7 @@ const LOOKAHEAD: usize = 4;
 struct Remap {
     start: Vec<u32>,
     /// The old list's active pairs, in order.
-    cursor: Vec<u32>,
+    active: Vec<u32>,
     /// (second sub-grain, index in the old list) of the old list's active contacts.
     items: Vec<(u32, u32)>,
     /// The old list's contact memory while the new list finds its own in it.
@@ -606,14 +606,14 @@ impl World {
             let np = self.pair_mem.len().min(nl.i.len());
             old.start.clear();
             old.start.resize(self.subs.len() + 1, 0);
-            old.cursor.clear();
-            old.cursor.resize(np, 0);
+            old.active.clear();
+            old.active.resize(np, 0);
             let mut m = 0;
             for p in 0..np {
                 let active = self.pair_mem[p].active;
                 old.start[nl.i[p] as usize + 1] += active as u32;
                 // The active pairs in order: m ≤ p < np.
-                old.cursor[m] = p as u32;
+                old.active[m] = p as u32;
                 m += active as usize;
             }
             let mut acc = 0u32;
@@ -626,7 +626,7 @@ impl World {
             old.items.clear();
             old.items.resize(m + LOOKAHEAD, (u32::MAX, 0));
             let fill = &mut old.start[..self.subs.len()];
-            for &p in &old.cursor[..m] {
+            for &p in &old.active[..m] {
                 let p = p as usize;
                 let i = nl.i[p] as usize;
                 old.items[fill[i] as usize] = (nl.j[p], p as u32);
