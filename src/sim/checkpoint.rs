@@ -235,6 +235,9 @@ impl World {
         w.base_next.clear();
         w.base_next.resize(ns, Default::default());
         d.into(&mut w.impulses)?;
+        // Impulses pending between steps (not written by a run: the impulse stage clears them
+        // within the step), listed for that stage as the force stages would have.
+        w.kicked = (0..ns as u32).filter(|&k| !(w.subs.jx[k as usize] == 0.0 && w.subs.jy[k as usize] == 0.0)).collect();
         (w.min_base_distance, w.deepest_sub, w.leak_depth, w.backstops) = d.get()?;
         if w.deepest_sub as usize >= ns.max(1) {
             return Err("deepest_sub beyond the scene's sub-grains".into());

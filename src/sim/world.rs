@@ -191,6 +191,11 @@ pub struct World {
     pub(crate) base_next: Vec<BaseSlot>,
     /// Some impulse was recorded this step.
     pub(crate) impulses: bool,
+    /// The sub-grains given an impulse this step (with repeats, in no order): the impulse
+    /// stage visits these instead of every sub-grain. Empty between steps.
+    pub(crate) kicked: Vec<u32>,
+    /// Steps that applied some impulse (a diagnostic; not saved in checkpoints).
+    pub(crate) impulse_steps: u64,
     /// Scratch of the pair-memory remap at neighbour-list rebuilds.
     remap: Remap,
     /// Scratch of the pair stage: the pairs in contact or leaving contact this step.
@@ -287,6 +292,8 @@ impl World {
             base_mem: vec![BaseSlot::default(); ns],
             base_next: vec![BaseSlot::default(); ns],
             impulses: false,
+            kicked: Vec::new(),
+            impulse_steps: 0,
             remap: Remap::default(),
             pair_hits: Vec::new(),
             timing: false,
@@ -358,8 +365,11 @@ impl World {
 
     fn clear_impulses(&mut self) {
         if self.impulses {
-            self.subs.jx.fill(0.0);
-            self.subs.jy.fill(0.0);
+            for &k in &self.kicked {
+                self.subs.jx[k as usize] = 0.0;
+                self.subs.jy[k as usize] = 0.0;
+            }
+            self.kicked.clear();
             self.impulses = false;
         }
     }
@@ -368,7 +378,13 @@ impl World {
     /// update), then clear them.
     fn apply_impulses(&mut self) {
         let (g, s) = (&mut self.grains, &self.subs);
-        for k in 0..s.len() {
+        // In increasing sub-grain order, once each, as a pass over all of them would: a grain
+        // of several kicked sub-grains sums their impulses in the same order.
+        self.kicked.sort_unstable();
+        self.kicked.dedup();
+        self.impulse_steps += 1;
+        for &k in &self.kicked {
+            let k = k as usize;
             let (jx, jy) = (s.jx[k], s.jy[k]);
             if jx == 0.0 && jy == 0.0 {
                 continue;
@@ -752,6 +768,7 @@ impl World {
                         s.jx[j] -= jx;
                         s.jy[j] -= jy;
                         any = true;
+                        self.kicked.extend([i as u32, j as u32]);
                     }
                 }
                 continue;
@@ -780,6 +797,7 @@ impl World {
                     s.jx[j] -= jx;
                     s.jy[j] -= jy;
                     any = true;
+                    self.kicked.extend([i as u32, j as u32]);
                 }
             }
         }
@@ -804,6 +822,7 @@ impl World {
         let n = s.x.len();
         let (x, y, vx, vy) = (&s.x[..n], &s.y[..n], &s.vx[..n], &s.vy[..n]);
         let (fxs, fys, jxs, jys) = (&mut s.fx[..n], &mut s.fy[..n], &mut s.jx[..n], &mut s.jy[..n]);
+        let kicked = &mut self.kicked;
         let hits = &mut self.pair_hits;
         hits.clear();
         hits.reserve(np);
@@ -856,6 +875,7 @@ impl World {
                 jxs[j] -= jx;
                 jys[j] -= jy;
                 any = true;
+                kicked.extend([i as u32, j as u32]);
             }
         }
         self.impulses |= any;
@@ -892,8 +912,9 @@ impl World {
             let yr = s.y[k] - drive.y;
             if yr >= reach {
                 if ec {
-                    if self.base_mem[k].n > 0 {
-                        any_kick |= base_events(&self.base_mem[k], &BaseSlot::default(), k, s, event_range, pair.range, dt);
+                    if self.base_mem[k].n > 0 && base_events(&self.base_mem[k], &BaseSlot::default(), k, s, event_range, pair.range, dt) {
+                        any_kick = true;
+                        self.kicked.push(k as u32);
                     }
                     self.base_next[k].n = 0;
                 }
@@ -994,8 +1015,9 @@ impl World {
             if contact_point {
                 s.tq[k] += tq;
             }
-            if ec && (cur.n > 0 || self.base_mem[k].n > 0) {
-                any_kick |= base_events(&self.base_mem[k], cur, k, s, event_range, pair.range, dt);
+            if ec && (cur.n > 0 || self.base_mem[k].n > 0) && base_events(&self.base_mem[k], cur, k, s, event_range, pair.range, dt) {
+                any_kick = true;
+                self.kicked.push(k as u32);
             }
             if track && touched {
                 self.touch.touching[s.grain[k] as usize] = true;
@@ -1257,6 +1279,28 @@ impl Clock {
             let now = Instant::now();
             *into += (now - last).as_nanos() as u64;
             self.last = Some(now);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The impulse stage visits only the sub-grains the force stages listed as kicked, so a
+    /// site that adds an impulse without listing it would leave it standing (and apply it
+    /// again at every later step): after every step all impulses must be zero.
+    #[test]
+    fn every_impulse_is_listed_and_cleared_within_its_step() {
+        for name in ["table1-5-mono-di", "table1-3-trimers", "single-dimer"] {
+            let mut w = World::new(&Scene::load(name).unwrap()).unwrap();
+            for _ in 0..4000 {
+                w.step().unwrap();
+                assert!(w.kicked.is_empty() && !w.impulses, "{name}: impulses left after step {}", w.step);
+                let left = (0..w.subs.len()).find(|&k| w.subs.jx[k] != 0.0 || w.subs.jy[k] != 0.0);
+                assert_eq!(left, None, "{name}: impulse left on a sub-grain after step {}", w.step);
+            }
+            assert!(w.impulse_steps >= 5, "{name}: only {} steps with impulses", w.impulse_steps);
         }
     }
 }
