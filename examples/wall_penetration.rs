@@ -27,7 +27,7 @@ fn main() {
         below += (w.min_base_distance < 0.0) as u64;
         let (x, y, nl) = (&w.subs.x, &w.subs.y, &w.neighbors);
         for p in 0..nl.len() {
-            let (i, j) = (nl.i[p] as usize, nl.j[p] as usize);
+            let (i, j) = nl.pair(p);
             let d = ((x[i] - x[j] + nl.shift[p]).powi(2) + (y[i] - y[j]).powi(2)).sqrt();
             closest = closest.min(d);
         }

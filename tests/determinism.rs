@@ -42,3 +42,23 @@ fn placement_has_no_overlaps_and_randomised_species_order() {
     let switches = sp.windows(2).filter(|p| p[0] != p[1]).count();
     assert!(switches > 20, "only {switches} species changes in the drop order");
 }
+
+/// The streaming loops run AVX2 copies where the processor has them (`sim::simd`): both
+/// paths must give the same bits. (Without AVX2 both runs take the baseline path and the
+/// test says so.)
+#[test]
+fn avx2_and_baseline_loops_give_the_same_bits() {
+    use grain_ratchet::sim::simd;
+    if !simd::available() {
+        eprintln!("no AVX2 on this processor: only the baseline loops run");
+    }
+    for name in ["table1-1-monomers", "table1-5-mono-di", "table1-3-trimers"] {
+        let mut hashes = Vec::new();
+        for wide in [false, true] {
+            simd::set(wide);
+            hashes.push(hash_after(name, 3, 5_000));
+        }
+        simd::set(true);
+        assert_eq!(hashes[0], hashes[1], "{name}: AVX2 and baseline loops differ");
+    }
+}

@@ -212,6 +212,7 @@ impl World {
         if nl.i.iter().chain(&nl.j).any(|&k| k as usize >= ns) {
             return Err("a neighbour pair names a sub-grain beyond the scene's".into());
         }
+        nl.seal();
         d.into(&mut w.near_base)?;
         if w.near_base.iter().any(|&k| k as usize >= ns) {
             return Err("near_base names a sub-grain beyond the scene's".into());

@@ -12,6 +12,7 @@
 //! v_{n+1} = v_n + (a_n + a_{n+1}) dt/2
 //! ```
 
+use super::simd::dispatch;
 use super::world::{Grains, Subs};
 
 /// True when v is infinite or NaN (its exponent all ones): integer operations, so that the
@@ -22,6 +23,7 @@ fn non_finite(v: f64) -> bool {
     v.to_bits() & EXP == EXP
 }
 
+dispatch! {
 /// Positions to x_{n+1}, predicted velocities v*.
 pub fn verlet_predict(g: &mut Grains, dt: f64, rotating: bool) {
     let h = 0.5 * dt * dt;
@@ -30,6 +32,7 @@ pub fn verlet_predict(g: &mut Grains, dt: f64, rotating: bool) {
     if rotating {
         verlet_predict_dof(&mut g.theta, &g.omega, &g.alpha, &mut g.pomega, dt, h);
     }
+}
 }
 
 /// One degree of freedom of [`verlet_predict`]. The slices are separate arguments so that
@@ -45,6 +48,7 @@ fn verlet_predict_dof(x: &mut [f64], v: &[f64], a: &[f64], pv: &mut [f64], dt: f
     }
 }
 
+dispatch! {
 /// [`verlet_predict`] for a scene of monomers only (no rotation, sub-grain k is grain k),
 /// writing the sub-grains' positions and predicted velocities in the same pass: the same
 /// arithmetic, without four copies of the arrays afterwards.
@@ -52,6 +56,7 @@ pub fn verlet_predict_monomers(g: &mut Grains, s: &mut Subs, dt: f64) {
     let h = 0.5 * dt * dt;
     predict_dof_into(&mut g.x, &g.vx, &g.ax, &mut g.pvx, &mut s.x, &mut s.vx, dt, h);
     predict_dof_into(&mut g.y, &g.vy, &g.ay, &mut g.pvy, &mut s.y, &mut s.vy, dt, h);
+}
 }
 
 #[inline(always)]
@@ -69,6 +74,7 @@ fn predict_dof_into(x: &mut [f64], v: &[f64], a: &[f64], pv: &mut [f64], sx: &mu
     }
 }
 
+dispatch! {
 /// Velocities to v_{n+1} from the new forces; a_{n+1} stored. Returns false if any state
 /// component is not finite.
 pub fn verlet_correct(g: &mut Grains, dt: f64, rotating: bool) -> bool {
@@ -80,6 +86,7 @@ pub fn verlet_correct(g: &mut Grains, dt: f64, rotating: bool) -> bool {
         bad |= correct_dof(&mut g.omega, &mut g.alpha, &g.torque, &g.inv_inertia, h);
     }
     !bad
+}
 }
 
 /// One degree of freedom of [`verlet_correct`] (separate slice arguments: see

@@ -7,6 +7,7 @@ pub mod init;
 pub mod integrate;
 pub mod neighbors;
 pub mod rng;
+pub mod simd;
 pub mod world;
 
 pub use world::World;

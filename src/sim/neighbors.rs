@@ -12,8 +12,11 @@ pub struct NeighborList {
     /// Listing distance r_g + skin.
     pub cutoff: f64,
     pub skin: f64,
-    pub i: Vec<u32>,
-    pub j: Vec<u32>,
+    /// First and second sub-grain of each pair (i < j): crate-only, so that `bound` stays
+    /// true of them (the pair stage indexes by it without per-pair checks); read with
+    /// [`NeighborList::pair`].
+    pub(crate) i: Vec<u32>,
+    pub(crate) j: Vec<u32>,
     /// x shift added to x_i − x_j.
     pub shift: Vec<f64>,
     /// Positions at the last build.
@@ -21,6 +24,8 @@ pub struct NeighborList {
     pub(crate) y_ref: Vec<f64>,
     /// Number of builds so far.
     pub builds: u64,
+    /// One more than the largest sub-grain index listed (0 for none).
+    bound: u32,
     // Scratch of the cell list.
     cell_count: Vec<u32>,
     cell_items: Vec<u32>,
@@ -30,6 +35,8 @@ pub struct NeighborList {
     sorted: Vec<(f64, f64, u32)>,
 }
 
+use super::simd::dispatch;
+
 impl NeighborList {
     pub fn new(r_g: f64, skin: f64) -> Self {
         Self { cutoff: r_g + skin, skin, ..Default::default() }
@@ -37,30 +44,7 @@ impl NeighborList {
 
     /// True once some sub-grain has moved more than skin/2 since the last build.
     pub fn needs_rebuild(&self, x: &[f64], y: &[f64]) -> bool {
-        if self.x_ref.len() != x.len() {
-            return true;
-        }
-        let lim = 0.25 * self.skin * self.skin;
-        let n = x.len();
-        let (x, y, xr, yr) = (&x[..n], &y[..n], &self.x_ref[..n], &self.y_ref[..n]);
-        // In chunks without an early exit inside, so that the test vectorises. `!(d <= lim)`
-        // is also true for NaN, so a blown-up state triggers a rebuild.
-        const CHUNK: usize = 32;
-        let mut k0 = 0;
-        while k0 < n {
-            let k1 = (k0 + CHUNK).min(n);
-            let mut out = false;
-            for k in k0..k1 {
-                let dx = x[k] - xr[k];
-                let dy = y[k] - yr[k];
-                out |= !(dx * dx + dy * dy <= lim);
-            }
-            if out {
-                return true;
-            }
-            k0 = k1;
-        }
-        false
+        self.x_ref.len() != x.len() || moved_past(x, y, &self.x_ref, &self.y_ref, 0.25 * self.skin * self.skin)
     }
 
     /// Rebuild from positions `x`, `y` (x unwrapped or not) with `grain[k]` the grain of
@@ -81,6 +65,7 @@ impl NeighborList {
         let nx = (width / c).floor() as usize;
         if nx < 3 || n < 2 {
             brute_force_into(x, y, grain, width, c, &mut self.i, &mut self.j, &mut self.shift);
+            self.seal();
             return true;
         }
         let cw = width / nx as f64;
@@ -251,7 +236,24 @@ impl NeighborList {
         self.cell_count = start;
         self.cell_items = items;
         self.sorted = sorted;
+        self.seal();
         true
+    }
+
+    /// Set `bound` from the pairs (after a build or a restore).
+    pub(crate) fn seal(&mut self) {
+        // i < j in every pair, so the largest index is a j; the max of u32s vectorises.
+        self.bound = self.i.iter().chain(&self.j).fold(0, |a, &k| a.max(k + 1));
+    }
+
+    /// One more than the largest sub-grain index in the list (0 when empty).
+    pub fn bound(&self) -> u32 {
+        self.bound
+    }
+
+    /// Sub-grains (i, j) of pair p, i < j.
+    pub fn pair(&self, p: usize) -> (usize, usize) {
+        (self.i[p] as usize, self.j[p] as usize)
     }
 
     pub fn len(&self) -> usize {
@@ -261,6 +263,32 @@ impl NeighborList {
     pub fn is_empty(&self) -> bool {
         self.i.is_empty()
     }
+}
+
+dispatch! {
+/// Whether some point (x, y) lies farther than √lim from its reference (xr, yr), or is NaN.
+fn moved_past(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], lim: f64) -> bool {
+    let n = x.len();
+    let (x, y, xr, yr) = (&x[..n], &y[..n], &xr[..n], &yr[..n]);
+    // In chunks without an early exit inside, so that the test vectorises. `!(d <= lim)`
+    // is also true for NaN, so a blown-up state triggers a rebuild.
+    const CHUNK: usize = 32;
+    let mut k0 = 0;
+    while k0 < n {
+        let k1 = (k0 + CHUNK).min(n);
+        let mut out = false;
+        for k in k0..k1 {
+            let dx = x[k] - xr[k];
+            let dy = y[k] - yr[k];
+            out |= !(dx * dx + dy * dy <= lim);
+        }
+        if out {
+            return true;
+        }
+        k0 = k1;
+    }
+    false
+}
 }
 
 /// The x shift (−Λ, 0 or +Λ) that makes dx the minimum image, for |dx| < 1.5 Λ (sub-grain
