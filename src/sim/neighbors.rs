@@ -242,8 +242,9 @@ impl NeighborList {
 
     /// Set `bound` from the pairs (after a build or a restore).
     pub(crate) fn seal(&mut self) {
-        // i < j in every pair, so the largest index is a j; the max of u32s vectorises.
-        self.bound = self.i.iter().chain(&self.j).fold(0, |a, &k| a.max(k + 1));
+        // Each list on its own: a max over a plain slice of u32 vectorises, over a chain not.
+        let top = |v: &[u32]| v.iter().copied().max().map_or(0, |k| k + 1);
+        self.bound = top(&self.i).max(top(&self.j));
     }
 
     /// One more than the largest sub-grain index in the list (0 when empty).

@@ -5,6 +5,7 @@ use super::contact_events::{self as ce, BaseSlot, Mem};
 use super::init;
 use super::integrate;
 use super::neighbors::NeighborList;
+use super::simd::dispatch;
 use crate::error::{Error, Result};
 use crate::model::base::{Drive, DriveState, Profile};
 use crate::model::force::ContactLaw;
@@ -1123,12 +1124,7 @@ impl World {
         if !self.rotating {
             let n = g.len();
             let (sfx, sfy, mass, pvx, pvy) = (&s.fx[..n], &s.fy[..n], &g.mass[..n], &g.pvx[..n], &g.pvy[..n]);
-            let (fx, fy) = (&mut g.fx[..n], &mut g.fy[..n]);
-            for k in 0..n {
-                let m = mass[k];
-                fx[k] = sfx[k] - c * m * pvx[k];
-                fy[k] = sfy[k] - m * grav - c * m * (pvy[k] - v_frame);
-            }
+            body_forces_monomers(&mut g.fx[..n], &mut g.fy[..n], sfx, sfy, mass, pvx, pvy, grav, c, v_frame);
             return;
         }
         for gi in 0..g.len() {
@@ -1219,6 +1215,31 @@ impl World {
         }
         h.finish()
     }
+}
+
+dispatch! {
+/// Gravity and drag on monomers (sub-grain k is grain k): grain force from the sub-grain's.
+#[allow(clippy::too_many_arguments)]
+fn body_forces_monomers(
+    fx: &mut [f64],
+    fy: &mut [f64],
+    sfx: &[f64],
+    sfy: &[f64],
+    mass: &[f64],
+    pvx: &[f64],
+    pvy: &[f64],
+    grav: f64,
+    c: f64,
+    v_frame: f64,
+) {
+    let n = fx.len();
+    let (fy, sfx, sfy, mass, pvx, pvy) = (&mut fy[..n], &sfx[..n], &sfy[..n], &mass[..n], &pvx[..n], &pvy[..n]);
+    for k in 0..n {
+        let m = mass[k];
+        fx[k] = sfx[k] - c * m * pvx[k];
+        fy[k] = sfy[k] - m * grav - c * m * (pvy[k] - v_frame);
+    }
+}
 }
 
 /// Event-correction impulses on sub-grain k from the base contacts that began (in `cur`,
