@@ -6,6 +6,7 @@ pub mod contact_events;
 pub mod init;
 pub mod integrate;
 pub mod neighbors;
+mod pair_filter;
 pub mod rng;
 pub mod simd;
 pub mod world;

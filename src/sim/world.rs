@@ -829,22 +829,10 @@ impl World {
         hits.reserve(np);
         {
             let room = &mut hits.spare_capacity_mut()[..np];
-            // Every listed sub-grain index is below n (checked once here, not per pair: the
-            // bounds tests and the clamped slot were half this loop's instructions).
-            assert!(nl.bound() as usize <= n);
-            let mut m = 0;
-            for p in 0..np {
-                let (i, j) = (pi[p] as usize, pj[p] as usize);
-                // SAFETY: i, j ≤ max_index < n (asserted above); m ≤ p < np = room's length.
-                unsafe {
-                    let rx = x.get_unchecked(i) - x.get_unchecked(j) + shift[p];
-                    let ry = y.get_unchecked(i) - y.get_unchecked(j);
-                    let keep = (rx * rx + ry * ry < r2) | mem[p].active;
-                    room.get_unchecked_mut(m).write(p as u32);
-                    m += keep as usize;
-                }
-            }
-            // SAFETY: the first m slots were written (each before m moved past it), m ≤ np.
+            // Every listed sub-grain index is below the list's bound (checked once there,
+            // not per pair: the bounds tests were half this pass's instructions).
+            let m = super::pair_filter::contacts_into(room, pi, pj, shift, mem, x, y, nl.bound(), r2);
+            // SAFETY: contacts_into wrote the first m ≤ np slots.
             unsafe { hits.set_len(m) };
         }
         let mut any = false;

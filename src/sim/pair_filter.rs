@@ -1,0 +1,190 @@
+//! The first pass of the pair stage: which listed pairs are in contact (d² < r²) or were at
+//! the last step (their memory is active), as their indices in list order.
+//!
+//! Two copies of the same test: a scalar loop, and with AVX2 four pairs at a time (the
+//! positions gathered, the four indices written at once and the count advanced by how many
+//! passed). Both compute d² with the same operations in the same order, (x_i − x_j + shift)²
+//! + (y_i − y_j)², and compare it the same way (false for NaN), so they list the same pairs;
+//! `sim::simd` chooses at run time and a test compares them on random lists.
+
+use super::contact_events::Mem;
+use std::mem::MaybeUninit;
+
+/// Write the indices p of the pairs (i[p], j[p]) with d² < r2 or `mem[p].active` into
+/// `room`, in order; return how many. All slices have the list's length but `x`, `y`.
+///
+/// Panics unless every index is below `bound` ≤ the length of `x` and `y` (the caller
+/// passes the neighbour list's bound, so the pairs are not checked one by one), and
+/// `room` holds a slot per pair.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn contacts_into(
+    room: &mut [MaybeUninit<u32>],
+    i: &[u32],
+    j: &[u32],
+    shift: &[f64],
+    mem: &[Mem],
+    x: &[f64],
+    y: &[f64],
+    bound: u32,
+    r2: f64,
+) -> usize {
+    let np = i.len();
+    assert!(j.len() == np && shift.len() == np && mem.len() == np && room.len() >= np);
+    assert!(bound as usize <= x.len().min(y.len()) && bound <= i32::MAX as u32);
+    debug_assert!(i.iter().chain(j).all(|&k| k < bound));
+    #[cfg(target_arch = "x86_64")]
+    if super::simd::avx2() {
+        // SAFETY: AVX2 is present (avx2()); the indices are below bound ≤ len(x), len(y)
+        // and fit an i32 (asserted), room has np slots.
+        return unsafe { contacts_avx2(room, i, j, shift, mem, x, y, r2) };
+    }
+    // SAFETY: as above for the indices; m ≤ p < np ≤ room's length.
+    unsafe { contacts_scalar(room, i, j, shift, mem, x, y, r2, 0, 0) }
+}
+
+/// The scalar loop from pair `p0` on, with `m0` indices already written.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn contacts_scalar(
+    room: &mut [MaybeUninit<u32>],
+    i: &[u32],
+    j: &[u32],
+    shift: &[f64],
+    mem: &[Mem],
+    x: &[f64],
+    y: &[f64],
+    r2: f64,
+    p0: usize,
+    m0: usize,
+) -> usize {
+    let mut m = m0;
+    for p in p0..i.len() {
+        let (a, b) = (i[p] as usize, j[p] as usize);
+        // SAFETY (caller): a, b < len(x), len(y); m ≤ p < room's length.
+        unsafe {
+            let rx = x.get_unchecked(a) - x.get_unchecked(b) + shift[p];
+            let ry = y.get_unchecked(a) - y.get_unchecked(b);
+            let keep = (rx * rx + ry * ry < r2) | mem[p].active;
+            room.get_unchecked_mut(m).write(p as u32);
+            m += keep as usize;
+        }
+    }
+    m
+}
+
+/// For each 4-bit mask, the positions of its set bits in order (then padding), and their
+/// number.
+#[cfg(target_arch = "x86_64")]
+const PACK: [([i32; 4], u8); 16] = {
+    let mut t = [([0i32; 4], 0u8); 16];
+    let mut b = 0;
+    while b < 16 {
+        let mut n = 0;
+        let mut k = 0;
+        while k < 4 {
+            if b & (1 << k) != 0 {
+                t[b].0[n] = k as i32;
+                n += 1;
+            }
+            k += 1;
+        }
+        t[b].1 = n as u8;
+        b += 1;
+    }
+    t
+};
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn contacts_avx2(
+    room: &mut [MaybeUninit<u32>],
+    i: &[u32],
+    j: &[u32],
+    shift: &[f64],
+    mem: &[Mem],
+    x: &[f64],
+    y: &[f64],
+    r2: f64,
+) -> usize {
+    use std::arch::x86_64::*;
+    let np = i.len();
+    let r2v = _mm256_set1_pd(r2);
+    let (xp, yp) = (x.as_ptr(), y.as_ptr());
+    let out = room.as_mut_ptr() as *mut u32;
+    let mut m = 0usize;
+    let mut p = 0usize;
+    while p + 4 <= np {
+        // SAFETY: p + 4 ≤ np for the four-wide loads; gathered indices < len(x), len(y)
+        // (caller); the four slots from m ≤ p end at or before p + 4 ≤ np ≤ room's length.
+        unsafe {
+            let ii = _mm_loadu_si128(i.as_ptr().add(p) as *const __m128i);
+            let jj = _mm_loadu_si128(j.as_ptr().add(p) as *const __m128i);
+            let rx = _mm256_add_pd(
+                _mm256_sub_pd(_mm256_i32gather_pd::<8>(xp, ii), _mm256_i32gather_pd::<8>(xp, jj)),
+                _mm256_loadu_pd(shift.as_ptr().add(p)),
+            );
+            let ry = _mm256_sub_pd(_mm256_i32gather_pd::<8>(yp, ii), _mm256_i32gather_pd::<8>(yp, jj));
+            let d2 = _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry));
+            let near = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, r2v)) as usize;
+            let active = mem[p].active as usize
+                | (mem[p + 1].active as usize) << 1
+                | (mem[p + 2].active as usize) << 2
+                | (mem[p + 3].active as usize) << 3;
+            let (pos, n) = PACK[near | active];
+            let idx = _mm_add_epi32(_mm_loadu_si128(pos.as_ptr() as *const __m128i), _mm_set1_epi32(p as i32));
+            _mm_storeu_si128(out.add(m) as *mut __m128i, idx);
+            m += n as usize;
+        }
+        p += 4;
+    }
+    // SAFETY: as for the scalar path.
+    unsafe { contacts_scalar(room, i, j, shift, mem, x, y, r2, p, m) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::rng::SplitMix64;
+
+    /// Both copies list the same pairs as the plain definition, on random lists of every
+    /// length up to 41 (so every tail length), with NaN positions and active memories.
+    #[test]
+    fn scalar_and_avx2_list_the_same_pairs() {
+        let mut rng = SplitMix64::new(5);
+        let n = 60;
+        for np in 0..42 {
+            for round in 0..20 {
+                let mut x: Vec<f64> = (0..n).map(|_| rng.uniform() * 3.0).collect();
+                let y: Vec<f64> = (0..n).map(|_| rng.uniform() * 3.0).collect();
+                if round % 5 == 4 {
+                    x[7] = f64::NAN;
+                }
+                let i: Vec<u32> = (0..np).map(|_| (rng.uniform() * 30.0) as u32).collect();
+                let j: Vec<u32> = i.iter().map(|&a| a + 1 + (rng.uniform() * 29.0) as u32).collect();
+                let shift: Vec<f64> = (0..np).map(|_| if rng.uniform() < 0.2 { -3.0 } else { 0.0 }).collect();
+                let mem: Vec<Mem> = (0..np).map(|_| Mem { active: rng.uniform() < 0.3, ..Default::default() }).collect();
+                let r2 = 1.0;
+                let want: Vec<u32> = (0..np)
+                    .filter(|&p| {
+                        let (a, b) = (i[p] as usize, j[p] as usize);
+                        let rx = x[a] - x[b] + shift[p];
+                        let ry = y[a] - y[b];
+                        rx * rx + ry * ry < r2 || mem[p].active
+                    })
+                    .map(|p| p as u32)
+                    .collect();
+                let mut got = Vec::new();
+                for wide in [false, true] {
+                    crate::sim::simd::set(wide);
+                    let mut room = vec![MaybeUninit::new(u32::MAX); np];
+                    let m = contacts_into(&mut room, &i, &j, &shift, &mem, &x, &y, n as u32, r2);
+                    got.push(room[..m].iter().map(|v| unsafe { v.assume_init() }).collect::<Vec<u32>>());
+                }
+                crate::sim::simd::set(true);
+                assert_eq!(got[0], want, "scalar, {np} pairs");
+                assert_eq!(got[1], want, "avx2, {np} pairs");
+            }
+        }
+    }
+}
