@@ -31,8 +31,8 @@ pub struct NeighborList {
     cell_items: Vec<u32>,
     cell_of: Vec<u32>,
     cursor: Vec<u32>,
-    /// (x, y, grain) of the sub-grains in cell order.
-    sorted: Vec<(f64, f64, u32)>,
+    /// (x, y, grain, index) of the sub-grains in cell order.
+    sorted: Vec<(f64, f64, u32, u32)>,
 }
 
 use super::simd::dispatch;
@@ -142,10 +142,9 @@ impl NeighborList {
         self.sorted.clear();
         self.sorted.extend(self.cell_items.iter().map(|&k| {
             let k = k as usize;
-            (x[k], y[k], grain[k])
+            (x[k], y[k], grain[k], k as u32)
         }));
         let start = std::mem::take(&mut self.cell_count);
-        let items = std::mem::take(&mut self.cell_items);
         let sorted = std::mem::take(&mut self.sorted);
         let mut out = (std::mem::take(&mut self.i), std::mem::take(&mut self.j), std::mem::take(&mut self.shift));
         let st = |cell: usize| start[cell] as usize;
@@ -156,12 +155,20 @@ impl NeighborList {
         // arrays, except where the stencil wraps around the periodic x boundary (then two
         // runs, in the same order). The runs are the same for every sub-grain of a cell but
         // the first, which starts after it.
+        // The cell's column and row kept by counting (a division per cell cost more than
+        // the rest of an occupied cell's set-up).
+        let (mut cx, mut cy) = (usize::MAX, 0usize);
         for cell in 0..ncell {
+            cx = cx.wrapping_add(1);
+            if cx == nx {
+                cx = 0;
+                cy += 1;
+            }
+            debug_assert_eq!((cx, cy), (cell % nx, cell / nx));
             let (lo, hi) = (st(cell), st(cell + 1));
             if lo == hi {
                 continue;
             }
-            let (cx, cy) = (cell % nx, cell / nx);
             // Runs after the own-cell one: (lo, hi, wraps).
             let mut runs = [(0usize, 0usize, false); 4];
             let mut nr = 0;
@@ -204,23 +211,24 @@ impl NeighborList {
                 (&mut out.0.spare_capacity_mut()[..m], &mut out.1.spare_capacity_mut()[..m], &mut out.2.spare_capacity_mut()[..m]);
             let mut k = 0;
             for a in lo..hi {
-                let here = Probe { p: items[a] as usize, x: sorted[a].0, y: sorted[a].1, grain: sorted[a].2 };
+                let (xa, ya, ga, ka) = sorted[a];
+                let here = Probe { p: ka as usize, x: xa, y: ya, grain: ga };
                 // The own run first, then the others, each dispatched here: folding the two into
                 // one loop over a chained iterator, or one closure, made the build 4% and 20%
                 // more instructions (callgrind, flat 200 monomers).
                 let (b0, b1) = (a + 1, own_end.max(a + 1));
-                let (own_items, own_sorted) = (&items[b0..b1], &sorted[b0..b1]);
+                let own = &sorted[b0..b1];
                 k = if zero_shift {
-                    here.scan::<false>(si, sj, ss, k, own_items, own_sorted, width, c2)
+                    here.scan::<false>(si, sj, ss, k, own, width, c2)
                 } else {
-                    here.scan::<true>(si, sj, ss, k, own_items, own_sorted, width, c2)
+                    here.scan::<true>(si, sj, ss, k, own, width, c2)
                 };
                 for &(lo, hi, wraps) in runs {
-                    let (run_items, run_sorted) = (&items[lo..hi], &sorted[lo..hi]);
+                    let run = &sorted[lo..hi];
                     k = if zero_shift && !wraps {
-                        here.scan::<false>(si, sj, ss, k, run_items, run_sorted, width, c2)
+                        here.scan::<false>(si, sj, ss, k, run, width, c2)
                     } else {
-                        here.scan::<true>(si, sj, ss, k, run_items, run_sorted, width, c2)
+                        here.scan::<true>(si, sj, ss, k, run, width, c2)
                     };
                 }
             }
@@ -234,7 +242,6 @@ impl NeighborList {
         }
         (self.i, self.j, self.shift) = out;
         self.cell_count = start;
-        self.cell_items = items;
         self.sorted = sorted;
         self.seal();
         true
@@ -316,7 +323,7 @@ struct Probe {
 }
 
 impl Probe {
-    /// List (p, q) for every q of the run (`items`, with their cell-ordered copies `sorted`)
+    /// List (p, q) for every q of the run (cell-ordered (x, y, grain, index) of sub-grains)
     /// of another grain within the listing distance (c2 its square), in run order, into the
     /// slots from `k` on; returns the new count. Branch free: every candidate is written at
     /// slot k and k advanced by whether it is listed (the pair test is unpredictable; a
@@ -331,16 +338,15 @@ impl Probe {
         sj: &mut [std::mem::MaybeUninit<u32>],
         ss: &mut [std::mem::MaybeUninit<f64>],
         mut k: usize,
-        items: &[u32],
-        sorted: &[(f64, f64, u32)],
+        run: &[(f64, f64, u32, u32)],
         width: f64,
         c2: f64,
     ) -> usize {
-        let m = items.len().min(sorted.len());
+        let m = run.len();
         // Every candidate is written at slot k, and k ≤ (the slots before this run) + b: the
         // caller gives room for k plus the run.
         assert!(k + m <= si.len().min(sj.len()).min(ss.len()));
-        for (&q, &(xq, yq, gq)) in items[..m].iter().zip(&sorted[..m]) {
+        for &(xq, yq, gq, q) in run {
             let q = q as usize;
             let dx = self.x - xq;
             let shift = if MIN_IMAGE { min_image_shift(dx, width) } else { 0.0 };
