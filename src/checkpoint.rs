@@ -29,7 +29,7 @@ use crate::sim::World;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 const MAGIC: &[u8; 8] = b"GRCKPT\r\n";
 /// The file name inside the output directory.
 pub const FILE_NAME: &str = "checkpoint";

@@ -242,7 +242,8 @@ fn bad_checkpoints_are_refused_clearly() {
     // The format and crate version sit in the header, before the checksummed payload.
     let mut other_format = good.clone();
     other_format[8] = 9;
-    refused(&other_format, "format 1 (this one is format 9)");
+    let want = format!("format {} (this one is format 9)", checkpoint::FORMAT_VERSION);
+    refused(&other_format, &want);
     let version = env!("CARGO_PKG_VERSION");
     let at = good.windows(version.len()).position(|w| w == version.as_bytes()).unwrap();
     let mut other_version = good.clone();

@@ -135,6 +135,8 @@ impl World {
                 e.put(&nl.shift);
                 e.put(&nl.x_ref);
                 e.put(&nl.y_ref);
+                e.put(&nl.floor);
+                e.put(&nl.frame_ref);
             }),
             placement: hash_of(|e| {
                 e.put(&self.scene.run.seed);
@@ -166,6 +168,8 @@ impl World {
         e.put(&nl.shift);
         e.put(&nl.x_ref);
         e.put(&nl.y_ref);
+        e.put(&nl.floor);
+        e.put(&nl.frame_ref);
         e.put(&self.near_base);
         e.put(&self.gear);
         e.put(&self.pair_mem);
@@ -204,11 +208,14 @@ impl World {
         d.into(&mut nl.shift)?;
         d.into(&mut nl.x_ref)?;
         d.into(&mut nl.y_ref)?;
+        d.into(&mut nl.floor)?;
+        nl.frame_ref = d.get()?;
         let pairs = nl.i.len();
         check_len("the neighbour list's j", nl.j.len(), pairs)?;
         check_len("the neighbour list's shifts", nl.shift.len(), pairs)?;
         check_len("the neighbour list's x", nl.x_ref.len(), ns)?;
         check_len("the neighbour list's y", nl.y_ref.len(), ns)?;
+        check_len("the neighbour list's floors", nl.floor.len(), ns)?;
         if nl.i.iter().chain(&nl.j).any(|&k| k as usize >= ns) {
             return Err("a neighbour pair names a sub-grain beyond the scene's".into());
         }

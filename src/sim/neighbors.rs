@@ -22,6 +22,12 @@ pub struct NeighborList {
     /// Positions at the last build.
     pub(crate) x_ref: Vec<f64>,
     pub(crate) y_ref: Vec<f64>,
+    /// For lists made at the same build in a moving frame (the near-base list, in the
+    /// base's): each sub-grain k must keep y_k − (frame − frame_ref) ≥ floor[k] (−∞ for no
+    /// constraint) unless no sub-grain has moved more than skin/2. Set by the owner after
+    /// each build; all −∞ (and frame_ref 0) until then.
+    pub(crate) floor: Vec<f64>,
+    pub(crate) frame_ref: f64,
     /// Number of builds so far.
     pub builds: u64,
     /// One more than the largest sub-grain index listed (0 for none).
@@ -42,9 +48,34 @@ impl NeighborList {
         Self { cutoff: r_g + skin, skin, ..Default::default() }
     }
 
-    /// True once some sub-grain has moved more than skin/2 since the last build.
-    pub fn needs_rebuild(&self, x: &[f64], y: &[f64]) -> bool {
-        self.x_ref.len() != x.len() || moved_past(x, y, &self.x_ref, &self.y_ref, 0.25 * self.skin * self.skin)
+    /// Whether the list may miss a contact: the positions `x`, `y` (with `frame` the moving
+    /// frame's height now, see `floor`) are not all covered by either of two sufficient
+    /// tests. (1) No sub-grain has moved more than skin/2 since the build (the classic test:
+    /// two sub-grains then closed in by at most skin). (2) The displacements since the build
+    /// all lie in a box of diagonal at most skin (two sub-grains then closed in by at most
+    /// the diagonal, whatever the common motion), every sub-grain keeps above its floor in
+    /// the moving frame, and none has moved more than r_g in x. Test (2) holds while a pile
+    /// moves as a whole, when (1) fails after the base has carried it skin/2. A NaN or
+    /// infinite position always rebuilds.
+    pub fn needs_rebuild(&self, x: &[f64], y: &[f64], frame: f64) -> bool {
+        if self.x_ref.len() != x.len() || self.floor.len() != x.len() {
+            return true;
+        }
+        let s2 = self.skin * self.skin;
+        if !moved_past(x, y, &self.x_ref, &self.y_ref, 0.25 * s2) {
+            return false;
+        }
+        // A NaN or infinite position: rebuild (and let the step report the blow-up).
+        if !x.iter().chain(y).all(|v| v.is_finite()) {
+            return true;
+        }
+        let [x0, x1, y0, y1, above] = motion_box(x, y, &self.x_ref, &self.y_ref, &self.floor);
+        let (wx, wy) = (x1 - x0, y1 - y0);
+        // And no sub-grain strays more than r_g in x: rebuilds wrap the grains into the box,
+        // which the minimum-image shifts and the cell binning rely on (a sub-grain at most
+        // about a grain length outside [0, Λ)).
+        let stray = self.cutoff - self.skin;
+        !(wx * wx + wy * wy <= s2 && above >= frame - self.frame_ref && x0 >= -stray && x1 <= stray)
     }
 
     /// Rebuild from positions `x`, `y` (x unwrapped or not) with `grain[k]` the grain of
@@ -299,6 +330,67 @@ fn moved_past(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], lim: f64) -> bool {
 }
 }
 
+/// The bounding box of the displacements (x − xr, y − yr) since a build, and the least
+/// height y − floor: (min dx, max dx, min dy, max dy, min above). Only asked once some
+/// sub-grain has moved more than skin/2 and every position is finite.
+fn motion_box(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &[f64]) -> [f64; 5] {
+    let n = x.len();
+    assert!(y.len() == n && xr.len() == n && yr.len() == n && floor.len() == n);
+    #[cfg(target_arch = "x86_64")]
+    if super::simd::avx2() {
+        // SAFETY: AVX2 present; all five slices have n elements (asserted).
+        return unsafe { motion_box_avx2(x, y, xr, yr, floor) };
+    }
+    let mut b = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY];
+    for k in 0..n {
+        let (dx, dy, ab) = (x[k] - xr[k], y[k] - yr[k], y[k] - floor[k]);
+        b = [b[0].min(dx), b[1].max(dx), b[2].min(dy), b[3].max(dy), b[4].min(ab)];
+    }
+    b
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn motion_box_avx2(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &[f64]) -> [f64; 5] {
+    use std::arch::x86_64::*;
+    let n = x.len();
+    let (inf, ninf) = (_mm256_set1_pd(f64::INFINITY), _mm256_set1_pd(f64::NEG_INFINITY));
+    let (mut x0, mut x1, mut y0, mut y1) = (inf, ninf, inf, ninf);
+    let mut ab = _mm256_set1_pd(f64::INFINITY);
+    let mut k = 0;
+    while k + 4 <= n {
+        // SAFETY: k + 4 ≤ n = every slice's length.
+        unsafe {
+            let dx = _mm256_sub_pd(_mm256_loadu_pd(x.as_ptr().add(k)), _mm256_loadu_pd(xr.as_ptr().add(k)));
+            let yk = _mm256_loadu_pd(y.as_ptr().add(k));
+            let dy = _mm256_sub_pd(yk, _mm256_loadu_pd(yr.as_ptr().add(k)));
+            let a = _mm256_sub_pd(yk, _mm256_loadu_pd(floor.as_ptr().add(k)));
+            x0 = _mm256_min_pd(x0, dx);
+            x1 = _mm256_max_pd(x1, dx);
+            y0 = _mm256_min_pd(y0, dy);
+            y1 = _mm256_max_pd(y1, dy);
+            ab = _mm256_min_pd(ab, a);
+        }
+        k += 4;
+    }
+    let lanes = |v: __m256d| {
+        let mut o = [0.0; 4];
+        // SAFETY: four f64 into a four-element array.
+        unsafe { _mm256_storeu_pd(o.as_mut_ptr(), v) };
+        o
+    };
+    let (x0, x1, y0, y1, ab) = (lanes(x0), lanes(x1), lanes(y0), lanes(y1), lanes(ab));
+    let mut b = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY];
+    for l in 0..4 {
+        b = [b[0].min(x0[l]), b[1].max(x1[l]), b[2].min(y0[l]), b[3].max(y1[l]), b[4].min(ab[l])];
+    }
+    for k in k..n {
+        let (dx, dy, a) = (x[k] - xr[k], y[k] - yr[k], y[k] - floor[k]);
+        b = [b[0].min(dx), b[1].max(dx), b[2].min(dy), b[3].max(dy), b[4].min(a)];
+    }
+    b
+}
+
 /// The x shift (−Λ, 0 or +Λ) that makes dx the minimum image, for |dx| < 1.5 Λ (sub-grain
 /// x never strays more than a grain length outside [0, Λ) between wraps). Comparisons, not
 /// `round`, which is a library call on baseline x86-64.
@@ -432,13 +524,39 @@ mod tests {
     }
 
     #[test]
-    fn rebuild_after_half_skin() {
+    fn rebuild_once_two_may_have_closed_in_by_the_skin() {
         let x = vec![0.0, 1.0];
         let y = vec![0.0, 0.0];
         let mut l = NeighborList::new(0.4, 0.1);
         l.build(&x, &y, &[0, 1], 20.0);
-        assert!(!l.needs_rebuild(&[0.049, 1.0], &y));
-        assert!(l.needs_rebuild(&[0.051, 1.0], &y));
-        assert!(l.needs_rebuild(&[f64::NAN, 1.0], &y));
+        l.floor = vec![f64::NEG_INFINITY; 2];
+        assert!(!l.needs_rebuild(&[0.049, 1.0], &y, 0.0));
+        // Past skin/2 but closed in by less than the skin: kept; by more: rebuilt.
+        assert!(!l.needs_rebuild(&[0.051, 1.0], &y, 0.0));
+        assert!(!l.needs_rebuild(&[0.049, 0.951], &y, 0.0));
+        assert!(l.needs_rebuild(&[0.051, 0.949], &y, 0.0));
+        assert!(l.needs_rebuild(&[f64::NAN, 1.0], &y, 0.0));
+        assert!(l.needs_rebuild(&[f64::INFINITY, 1.0], &y, 0.0));
+    }
+
+    #[test]
+    fn a_list_ages_while_everything_moves_together_and_above_its_floor() {
+        let (x, y) = (vec![0.0, 1.0, 2.0], vec![0.0, 0.0, 3.0]);
+        let mut l = NeighborList::new(0.4, 0.1);
+        l.build(&x, &y, &[0, 1, 2], 20.0);
+        l.floor = vec![f64::NEG_INFINITY, f64::NEG_INFINITY, 3.0 - 0.05];
+        l.frame_ref = 0.5;
+        // All moved 0.2 (> skin/2) the same way: kept, but for the floor of sub-grain 2.
+        let up: Vec<f64> = y.iter().map(|v| v + 0.2).collect();
+        assert!(!l.needs_rebuild(&x, &up, 0.5));
+        let x2: Vec<f64> = x.iter().map(|v| v - 0.2).collect();
+        assert!(!l.needs_rebuild(&x2, &y, 0.5));
+        let down: Vec<f64> = y.iter().map(|v| v - 0.2).collect();
+        assert!(l.needs_rebuild(&x, &down, 0.5), "sub-grain 2 fell 0.2 below its build height in a still frame");
+        assert!(!l.needs_rebuild(&x, &down, 0.5 - 0.2), "the frame fell with it");
+        assert!(l.needs_rebuild(&x, &down, 0.5 - 0.1));
+        // Moving apart by more than the skin: rebuilt.
+        let spread = vec![0.0, 1.0 + 0.06, 2.0 - 0.06];
+        assert!(l.needs_rebuild(&spread, &y, 0.5));
     }
 }

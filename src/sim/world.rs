@@ -349,7 +349,7 @@ impl World {
         g.pvy.copy_from_slice(&g.vy);
         g.pomega.copy_from_slice(&g.omega);
         self.update_subgrains();
-        self.rebuild_neighbors()?;
+        self.rebuild_neighbors(self.drive_now().y)?;
         self.forces(self.time());
         let g = &mut self.grains;
         for k in 0..g.len() {
@@ -505,11 +505,12 @@ impl World {
             self.update_subgrains();
         }
         clock.lap(&mut self.times.subgrains);
-        if self.neighbors.needs_rebuild(&self.subs.x, &self.subs.y) {
-            self.rebuild_neighbors()?;
+        let drive = self.drive.at(t_next);
+        if self.neighbors.needs_rebuild(&self.subs.x, &self.subs.y, drive.y) {
+            self.rebuild_neighbors(drive.y)?;
         }
         clock.lap(&mut self.times.neighbours);
-        self.forces_timed(t_next, &mut clock);
+        self.forces_timed(drive, &mut clock);
         let ok = match &mut self.gear {
             None => integrate::verlet_correct(&mut self.grains, dt, self.rotating),
             Some(gear) => gear.correct(&mut self.grains, dt, self.rotating),
@@ -541,10 +542,10 @@ impl World {
 
     fn forces(&mut self, t: f64) {
         let mut clock = Clock::new(false);
-        self.forces_timed(t, &mut clock);
+        self.forces_timed(self.drive.at(t), &mut clock);
     }
 
-    fn forces_timed(&mut self, t: f64, clock: &mut Clock) {
+    fn forces_timed(&mut self, drive: DriveState, clock: &mut Clock) {
         self.subs.fx.fill(0.0);
         self.subs.fy.fill(0.0);
         if self.contact_point {
@@ -552,7 +553,6 @@ impl World {
         }
         self.pair_forces();
         clock.lap(&mut self.times.pairs);
-        let drive = self.drive.at(t);
         self.base_forces(drive);
         clock.lap(&mut self.times.base);
         self.body_forces(drive);
@@ -599,7 +599,8 @@ impl World {
 
     /// Wrap grains into the box, recompute sub-grains, rebuild the pair list and the list of
     /// sub-grains near the base.
-    fn rebuild_neighbors(&mut self) -> Result<()> {
+    /// `drive_y`: the base's height at the time of the positions.
+    fn rebuild_neighbors(&mut self, drive_y: f64) -> Result<()> {
         let width = self.width();
         let g = &mut self.grains;
         for k in 0..g.len() {
@@ -696,10 +697,18 @@ impl World {
             + self.profile.reach(self.model.wall_range, self.model.r_g)
             + 0.5 * self.neighbors.skin;
         self.near_base.clear();
+        // Below each sub-grain not listed near the base, the floor it must stay above in the
+        // base's frame until the next rebuild (see NeighborList::needs_rebuild).
+        let half_skin = 0.5 * self.neighbors.skin;
+        let nl = &mut self.neighbors;
+        nl.frame_ref = drive_y;
+        nl.floor.clear();
+        nl.floor.resize(self.subs.len(), f64::NEG_INFINITY);
         for k in 0..self.subs.len() {
             if self.subs.y[k] < lim {
                 self.near_base.push(k as u32);
             } else {
+                self.neighbors.floor[k] = self.subs.y[k] - half_skin;
                 // Not tested against the base until the next rebuild. (A sub-grain in
                 // contact at the last step lies below A + reach < lim: nothing is lost.)
                 self.base_mem[k].n = 0;
@@ -1314,6 +1323,56 @@ mod tests {
                 assert_eq!(left, None, "{name}: impulse left on a sub-grain after step {}", w.step);
             }
             assert!(w.impulse_steps >= 5, "{name}: only {} steps with impulses", w.impulse_steps);
+        }
+    }
+
+    /// The rebuild test lets the lists age while the whole pile moves (see
+    /// `NeighborList::needs_rebuild`): at every step, every pair of sub-grains of different
+    /// grains closer than r_g must be listed, and every sub-grain within the base's reach
+    /// must be on the near-base list.
+    #[test]
+    fn the_lists_never_miss_a_contact() {
+        let flat = format!("{}/benches/lammps/flat-200-monomers.toml", env!("CARGO_MANIFEST_DIR"));
+        for name in ["table1-1-monomers", "table1-5-mono-di", "table1-3-trimers", flat.as_str()] {
+            let mut w = World::new(&Scene::load(name).unwrap()).unwrap();
+            let builds0 = w.neighbors.builds;
+            let (r, width) = (w.pair_law.range, w.width());
+            let reach = w.profile.reach(w.model.wall_range, w.model.r_g);
+            let mut aged = 0u64;
+            for _ in 0..6000 {
+                let before = w.neighbors.builds;
+                w.step().unwrap();
+                let s = &w.subs;
+                // Whether this step's list was kept although the classic test failed.
+                let nl = &w.neighbors;
+                let half = 0.5 * nl.skin;
+                aged += (nl.builds == before
+                    && (0..s.len()).any(|k| (s.x[k] - nl.x_ref[k]).hypot(s.y[k] - nl.y_ref[k]) > half))
+                    as u64;
+                let listed: std::collections::HashSet<(u32, u32)> = nl.i.iter().copied().zip(nl.j.iter().copied()).collect();
+                for a in 0..s.len() {
+                    for b in a + 1..s.len() {
+                        if s.grain[a] == s.grain[b] {
+                            continue;
+                        }
+                        let dx = s.x[a] - s.x[b];
+                        let dx = dx - width * (dx / width).round();
+                        let dy = s.y[a] - s.y[b];
+                        if dx * dx + dy * dy < r * r {
+                            assert!(listed.contains(&(a as u32, b as u32)), "{name}: pair {a}, {b} in contact but not listed at step {}", w.step);
+                        }
+                    }
+                }
+                let base_y = w.drive_now().y;
+                let near: std::collections::HashSet<u32> = w.near_base.iter().copied().collect();
+                for k in 0..s.len() {
+                    if s.y[k] - base_y < reach {
+                        assert!(near.contains(&(k as u32)), "{name}: sub-grain {k} within the base's reach but not listed at step {}", w.step);
+                    }
+                }
+            }
+            eprintln!("{name}: {} builds, {aged} steps on a list kept past the classic test", w.neighbors.builds - builds0);
+            assert!(aged > 0, "{name}: the relaxed test never applied");
         }
     }
 }
