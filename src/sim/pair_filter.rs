@@ -3,9 +3,10 @@
 //!
 //! Two copies of the same test: a scalar loop, and with AVX2 four pairs at a time (the
 //! positions gathered, the four indices written at once and the count advanced by how many
-//! passed). Both compute d² with the same operations in the same order, (x_i − x_j + shift)²
-//! + (y_i − y_j)², and compare it the same way (false for NaN), so they list the same pairs;
-//! `sim::simd` chooses at run time and a test compares them on random lists.
+//! passed). Both compute d² with the same operations in the same order, that is
+//! (x_i − x_j + shift)² plus (y_i − y_j)², and compare it the same way (false for NaN), so
+//! they list the same pairs; `sim::simd` chooses at run time and a test compares them on
+//! random lists.
 
 use super::contact_events::Mem;
 use std::mem::MaybeUninit;
@@ -80,10 +81,10 @@ const PACK: [([i32; 4], u8); 16] = {
     let mut b = 0;
     while b < 16 {
         let mut n = 0;
-        let mut k = 0;
+        let mut k = 0i32;
         while k < 4 {
             if b & (1 << k) != 0 {
-                t[b].0[n] = k as i32;
+                t[b].0[n] = k;
                 n += 1;
             }
             k += 1;
