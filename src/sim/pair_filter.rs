@@ -33,31 +33,32 @@ pub(crate) fn contacts_into(
     assert!(j.len() == np && shift.len() == np && mem.len() == np && room.len() >= np);
     assert!(bound as usize <= x.len().min(y.len()) && bound <= i32::MAX as u32);
     debug_assert!(i.iter().chain(j).all(|&k| k < bound));
+    let l = List { i, j, shift, mem, x, y, r2 };
     #[cfg(target_arch = "x86_64")]
     if super::simd::avx2() {
         // SAFETY: AVX2 is present (avx2()); the indices are below bound ≤ len(x), len(y)
         // and fit an i32 (asserted), room has np slots.
-        return unsafe { contacts_avx2(room, i, j, shift, mem, x, y, r2) };
+        return unsafe { contacts_avx2(room, &l) };
     }
     // SAFETY: as above for the indices; m ≤ p < np ≤ room's length.
-    unsafe { contacts_scalar(room, i, j, shift, mem, x, y, r2, 0, 0) }
+    unsafe { contacts_scalar(room, &l, 0, 0) }
+}
+
+/// The list and positions both copies read (lengths as for [`contacts_into`]).
+struct List<'a> {
+    i: &'a [u32],
+    j: &'a [u32],
+    shift: &'a [f64],
+    mem: &'a [Mem],
+    x: &'a [f64],
+    y: &'a [f64],
+    r2: f64,
 }
 
 /// The scalar loop from pair `p0` on, with `m0` indices already written.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-unsafe fn contacts_scalar(
-    room: &mut [MaybeUninit<u32>],
-    i: &[u32],
-    j: &[u32],
-    shift: &[f64],
-    mem: &[Mem],
-    x: &[f64],
-    y: &[f64],
-    r2: f64,
-    p0: usize,
-    m0: usize,
-) -> usize {
+unsafe fn contacts_scalar(room: &mut [MaybeUninit<u32>], l: &List, p0: usize, m0: usize) -> usize {
+    let List { i, j, shift, mem, x, y, r2 } = *l;
     let mut m = m0;
     for p in p0..i.len() {
         let (a, b) = (i[p] as usize, j[p] as usize);
@@ -97,17 +98,8 @@ const PACK: [([i32; 4], u8); 16] = {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn contacts_avx2(
-    room: &mut [MaybeUninit<u32>],
-    i: &[u32],
-    j: &[u32],
-    shift: &[f64],
-    mem: &[Mem],
-    x: &[f64],
-    y: &[f64],
-    r2: f64,
-) -> usize {
+unsafe fn contacts_avx2(room: &mut [MaybeUninit<u32>], l: &List) -> usize {
+    let List { i, j, shift, mem, x, y, r2 } = *l;
     use std::arch::x86_64::*;
     let np = i.len();
     let r2v = _mm256_set1_pd(r2);
@@ -140,7 +132,7 @@ unsafe fn contacts_avx2(
         p += 4;
     }
     // SAFETY: as for the scalar path.
-    unsafe { contacts_scalar(room, i, j, shift, mem, x, y, r2, p, m) }
+    unsafe { contacts_scalar(room, l, p, m) }
 }
 
 #[cfg(test)]
