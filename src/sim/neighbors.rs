@@ -86,6 +86,8 @@ impl NeighborList {
         self.i.clear();
         self.j.clear();
         self.shift.clear();
+        // Empty until sealed (a build that fails leaves the list empty).
+        self.bound = 0;
         self.x_ref.clear();
         self.x_ref.extend_from_slice(x);
         self.y_ref.clear();
