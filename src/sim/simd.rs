@@ -2,19 +2,21 @@
 //!
 //! The release build targets baseline x86-64 (SSE2: two f64 per instruction), so that the
 //! binary runs on any x86-64 machine. The loops that stream over every grain (Verlet's
-//! prediction and correction, the rebuild test) are also compiled with AVX2 (four per
-//! instruction) and that copy runs where the processor has it. Results are bit-identical
-//! either way: the same IEEE operations in the same order per element (Rust never contracts
-//! a multiply and an add into an FMA), only more elements per instruction; a test compares
-//! both paths on whole runs.
+//! prediction and correction, monomer gravity and drag, the rebuild test) are also compiled
+//! with AVX2 (four per instruction) through [`dispatch!`], and that copy runs where the
+//! processor has it; the pair filter and the rebuild test's bounding box have hand-written
+//! AVX2 copies that ask [`avx2`] the same way. Results are bit-identical either way: the same
+//! IEEE operations in the same order per element (Rust never contracts a multiply and an add
+//! into an FMA), only more elements per instruction; tests compare both paths on whole runs
+//! and on random pair lists.
 
 use std::sync::atomic::{AtomicU8, Ordering};
 
 /// 0: not decided yet; 1: baseline; 2: AVX2.
 static MODE: AtomicU8 = AtomicU8::new(0);
 
-/// Whether the AVX2 copies run: the processor has AVX2 and `GRAIN_RATCHET_SIMD` is not
-/// `baseline` (nor [`force_baseline`] called).
+/// Whether the AVX2 copies run: the processor has AVX2, `GRAIN_RATCHET_SIMD` is not
+/// `baseline` (read once), and [`set`] has not said otherwise.
 #[inline]
 pub fn avx2() -> bool {
     match MODE.load(Ordering::Relaxed) {
