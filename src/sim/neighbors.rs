@@ -343,8 +343,16 @@ fn motion_box(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &[f64]) -> [f
         // SAFETY: AVX2 present; all five slices have n elements (asserted).
         return unsafe { motion_box_avx2(x, y, xr, yr, floor) };
     }
-    let mut b = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY];
-    for k in 0..n {
+    motion_box_from(EMPTY_BOX, 0, x, y, xr, yr, floor)
+}
+
+/// The box of no displacement at all: every bound at its identity.
+const EMPTY_BOX: [f64; 5] = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY];
+
+/// `b` widened by the sub-grains from `k0` on (the scalar loop, and the AVX2 copy's tail).
+#[inline(always)]
+fn motion_box_from(mut b: [f64; 5], k0: usize, x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &[f64]) -> [f64; 5] {
+    for k in k0..x.len() {
         let (dx, dy, ab) = (x[k] - xr[k], y[k] - yr[k], y[k] - floor[k]);
         b = [b[0].min(dx), b[1].max(dx), b[2].min(dy), b[3].max(dy), b[4].min(ab)];
     }
@@ -382,15 +390,11 @@ unsafe fn motion_box_avx2(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &
         o
     };
     let (x0, x1, y0, y1, ab) = (lanes(x0), lanes(x1), lanes(y0), lanes(y1), lanes(ab));
-    let mut b = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY];
+    let mut b = EMPTY_BOX;
     for l in 0..4 {
         b = [b[0].min(x0[l]), b[1].max(x1[l]), b[2].min(y0[l]), b[3].max(y1[l]), b[4].min(ab[l])];
     }
-    for k in k..n {
-        let (dx, dy, a) = (x[k] - xr[k], y[k] - yr[k], y[k] - floor[k]);
-        b = [b[0].min(dx), b[1].max(dx), b[2].min(dy), b[3].max(dy), b[4].min(a)];
-    }
-    b
+    motion_box_from(b, k, x, y, xr, yr, floor)
 }
 
 /// The x shift (−Λ, 0 or +Λ) that makes dx the minimum image, for |dx| < 1.5 Λ (sub-grain

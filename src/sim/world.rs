@@ -700,10 +700,9 @@ impl World {
         // Below each sub-grain not listed near the base, the floor it must stay above in the
         // base's frame until the next rebuild (see NeighborList::needs_rebuild).
         let half_skin = 0.5 * self.neighbors.skin;
-        let nl = &mut self.neighbors;
-        nl.frame_ref = drive_y;
-        nl.floor.clear();
-        nl.floor.resize(self.subs.len(), f64::NEG_INFINITY);
+        self.neighbors.frame_ref = drive_y;
+        self.neighbors.floor.clear();
+        self.neighbors.floor.resize(self.subs.len(), f64::NEG_INFINITY);
         for k in 0..self.subs.len() {
             if self.subs.y[k] < lim {
                 self.near_base.push(k as u32);
@@ -1350,18 +1349,11 @@ mod tests {
                     && (0..s.len()).any(|k| (s.x[k] - nl.x_ref[k]).hypot(s.y[k] - nl.y_ref[k]) > half))
                     as u64;
                 let listed: std::collections::HashSet<(u32, u32)> = nl.i.iter().copied().zip(nl.j.iter().copied()).collect();
-                for a in 0..s.len() {
-                    for b in a + 1..s.len() {
-                        if s.grain[a] == s.grain[b] {
-                            continue;
-                        }
-                        let dx = s.x[a] - s.x[b];
-                        let dx = dx - width * (dx / width).round();
-                        let dy = s.y[a] - s.y[b];
-                        if dx * dx + dy * dy < r * r {
-                            assert!(listed.contains(&(a as u32, b as u32)), "{name}: pair {a}, {b} in contact but not listed at step {}", w.step);
-                        }
-                    }
+                // Every pair of other grains closer than r_g, by direct enumeration.
+                let (mut ci, mut cj, mut cs) = (Vec::new(), Vec::new(), Vec::new());
+                crate::sim::neighbors::brute_force_into(&s.x, &s.y, &s.grain, width, r, &mut ci, &mut cj, &mut cs);
+                for (&a, &b) in ci.iter().zip(&cj) {
+                    assert!(listed.contains(&(a, b)), "{name}: pair {a}, {b} in contact but not listed at step {}", w.step);
                 }
                 let base_y = w.drive_now().y;
                 let near: std::collections::HashSet<u32> = w.near_base.iter().copied().collect();
