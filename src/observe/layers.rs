@@ -53,80 +53,111 @@ pub fn layer_indices(world: &World, out: &mut Vec<u32>) {
 
 /// Buffers of [`layer_indices_with`], kept between samples: the grains in x order of the last
 /// sample (nearly the order of the next one, which an insertion sort then finds in about n
-/// steps) and their x.
+/// steps), their x and y in that order, and every grain's x taken into [0, Λ).
 #[derive(Clone, Debug, Default)]
 pub struct LayerScratch {
     order: Vec<u32>,
+    wx: Vec<f64>,
     xs: Vec<f64>,
+    ys: Vec<f64>,
 }
 
 /// [`layer_indices`] with reusable buffers. The result depends only on the positions: the
 /// count of grains below in each window does not depend on how grains of equal x are ordered.
+///
+/// The grains are visited in x order; the ones in a grain's window are its neighbours in that
+/// order, found by walking left and right from it until x leaves the window (and from the
+/// ends of the order where the window wraps), so a grain costs the grains in its window, not
+/// a search.
 pub fn layer_indices_with(world: &World, out: &mut Vec<u32>, scratch: &mut LayerScratch) {
     let g = &world.grains;
     let n = g.len();
     let w = world.width();
     let r_g = world.model.r_g;
     let base_y = world.drive_now().y;
-    let order = &mut scratch.order;
-    let by_x = |a: &u32, b: &u32| g.x[*a as usize].total_cmp(&g.x[*b as usize]);
+    // Centres between two re-wraps of the box can be a little outside [0, Λ): the rule is
+    // periodic, so take them into it first.
+    let wx = &mut scratch.wx;
+    wx.clear();
+    wx.extend(g.x.iter().map(|&x| {
+        let u = x.rem_euclid(w);
+        if u < w { u } else { 0.0 }
+    }));
+    sort_by_x(wx, &mut scratch.order);
+    let order = &scratch.order;
+    let (xs, ys) = (&mut scratch.xs, &mut scratch.ys);
+    xs.clear();
+    xs.extend(order.iter().map(|&k| wx[k as usize]));
+    ys.clear();
+    ys.extend(order.iter().map(|&k| g.y[k as usize]));
+    out.clear();
+    out.resize(n, 1);
+    for p in 0..n {
+        let i = order[p] as usize;
+        let (xi, yi) = (xs[p], ys[p]);
+        let half = 0.5 * g.n[i] as f64 * r_g;
+        let floor = world.profile.surface(xi) + base_y;
+        let below = |y: f64| (y < yi && y >= floor) as u32;
+        let (lo, hi) = (xi - half, xi + half);
+        let mut count = 0u32;
+        // The window [lo, hi] ∩ [0, Λ] holds xi: its grains sit next to p in the order.
+        let (lo0, hi0) = (lo.max(0.0), hi.min(w));
+        let mut q = p;
+        while q > 0 && xs[q - 1] >= lo0 {
+            q -= 1;
+            count += below(ys[q]);
+        }
+        let mut q = p + 1;
+        while q < n && xs[q] <= hi0 {
+            count += below(ys[q]);
+            q += 1;
+        }
+        // The window may wrap at either edge: [lo + Λ, Λ) at the end of the order, [0, hi − Λ]
+        // at its start (these can reach p itself only in a box narrower than the grain).
+        if lo < 0.0 {
+            let mut q = n;
+            while q > 0 && xs[q - 1] >= lo + w {
+                q -= 1;
+                count += below(ys[q]) * (q != p) as u32;
+            }
+        }
+        if hi >= w {
+            let mut q = 0;
+            while q < n && xs[q] <= hi - w {
+                count += below(ys[q]) * (q != p) as u32;
+                q += 1;
+            }
+        }
+        out[i] = 1 + count;
+    }
+}
+
+/// Grain indices in order of x (`total_cmp`), updated from the last order: an insertion sort
+/// (grains move little between samples); past a budget of moves, a full sort of what is left.
+fn sort_by_x(x: &[f64], order: &mut Vec<u32>) {
+    let n = x.len();
+    let by_x = |a: &u32, b: &u32| x[*a as usize].total_cmp(&x[*b as usize]);
     if order.len() != n {
         order.clear();
         order.extend(0..n as u32);
         order.sort_by(by_x);
-    } else {
-        // Insertion sort by x from the last sample's order (grains move little between
-        // samples); past a budget of moves, a full sort of what is left to do.
-        let mut budget = 8 * n + 64;
-        for i in 1..n {
-            let k = order[i];
-            let xk = g.x[k as usize];
-            let mut j = i;
-            while j > 0 && budget > 0 && g.x[order[j - 1] as usize].total_cmp(&xk).is_gt() {
-                order[j] = order[j - 1];
-                j -= 1;
-                budget -= 1;
-            }
-            order[j] = k;
-            if budget == 0 {
-                order.sort_by(by_x);
-                break;
-            }
-        }
+        return;
     }
-    let order = &scratch.order;
-    let xs = &mut scratch.xs;
-    xs.clear();
-    xs.extend(order.iter().map(|&k| g.x[k as usize]));
-    out.clear();
-    out.resize(n, 1);
-    for i in 0..n {
-        let (xi, yi) = (g.x[i], g.y[i]);
-        let half = 0.5 * g.n[i] as f64 * r_g;
-        let floor = world.profile.surface(xi) + base_y;
-        let mut count = 0u32;
-        let mut scan = |lo: f64, hi: f64| {
-            let start = xs.partition_point(|&x| x < lo);
-            for (&x, &k) in xs[start..].iter().zip(&order[start..]) {
-                if x > hi {
-                    break;
-                }
-                let k = k as usize;
-                if k != i && g.y[k] < yi && g.y[k] >= floor {
-                    count += 1;
-                }
-            }
-        };
-        let (lo, hi) = (xi - half, xi + half);
-        // Grain x lies in [0, Λ); the window may wrap at either edge.
-        scan(lo.max(0.0), hi.min(w));
-        if lo < 0.0 {
-            scan(lo + w, w);
+    let mut budget = 8 * n + 64;
+    for i in 1..n {
+        let k = order[i];
+        let xk = x[k as usize];
+        let mut j = i;
+        while j > 0 && budget > 0 && x[order[j - 1] as usize].total_cmp(&xk).is_gt() {
+            order[j] = order[j - 1];
+            j -= 1;
+            budget -= 1;
         }
-        if hi >= w {
-            scan(0.0, hi - w);
+        order[j] = k;
+        if budget == 0 {
+            order.sort_by(by_x);
+            break;
         }
-        out[i] = 1 + count;
     }
 }
 
@@ -195,6 +226,8 @@ pub struct Layers {
     /// The sort order and x of the last sample (scratch, not saved).
     sort_scratch: LayerScratch,
     seen: Vec<bool>,
+    /// No step before this one needs a look (derived, not saved: 0 after a load).
+    next_due: u64,
 }
 
 impl Layers {
@@ -223,6 +256,7 @@ impl Layers {
             scratch: Vec::new(),
             sort_scratch: LayerScratch::default(),
             seen: Vec::new(),
+            next_due: 0,
         }
     }
 
@@ -278,14 +312,26 @@ impl Layers {
     fn close_interval(&mut self, world: &World, prev: u64) {
         let span = (world.step - prev) as f64 * self.dt;
         let w = world.width();
+        // Every species' sums reach the highest layer of the interval (a species that never
+        // reached it reads as no sample there, as a shorter list would).
+        let top = self.prev_layer.iter().copied().max().unwrap_or(0) as usize;
         self.seen.clear();
-        for g in 0..world.grains.len() {
-            let layer = self.prev_layer[g] as usize - 1;
-            let v = (world.grains.x_unwrapped(g, w) - self.prev_x[g]) / span;
-            self.acc.add(self.species[g] as usize, layer, v, self.mass[g], 1);
-            if self.seen.len() <= layer {
-                self.seen.resize(layer + 1, false);
+        self.seen.resize(top, false);
+        for sp in 0..self.ns {
+            if self.acc.v[sp].len() < top {
+                self.acc.v[sp].resize(top, 0.0);
+                self.acc.m[sp].resize(top, 0.0);
+                self.acc.n[sp].resize(top, 0);
             }
+        }
+        let g = &world.grains;
+        for k in 0..g.len() {
+            let layer = self.prev_layer[k] as usize - 1;
+            let v = (g.x_unwrapped(k, w) - self.prev_x[k]) / span;
+            let sp = self.species[k] as usize;
+            self.acc.v[sp][layer] += v;
+            self.acc.m[sp][layer] += self.mass[k];
+            self.acc.n[sp][layer] += 1;
             self.seen[layer] = true;
         }
         // Mass sums were added per grain; layers a species did not visit keep m = 0.
@@ -297,6 +343,48 @@ impl Layers {
         for (l, &s) in self.seen.iter().enumerate() {
             self.occupied[l] += s as u64;
         }
+    }
+
+    /// A step at or past `next_due`: sample, close an interval, end a block as the step asks.
+    fn observe_due(&mut self, world: &World) {
+        let step = world.step;
+        let (start, end) = (self.boundaries[0], *self.boundaries.last().unwrap());
+        if step < start || step > end {
+            return;
+        }
+        let at_boundary = self.next_block < self.boundaries.len() && step == self.boundaries[self.next_block];
+        if !(step - start).is_multiple_of(self.every) && !at_boundary && step != start {
+            return;
+        }
+        if let Some(prev) = self.prev_step
+            && prev < step
+        {
+            self.close_interval(world, prev);
+        }
+        if at_boundary {
+            let s0 = self.boundaries[self.next_block - 1];
+            self.blocks.push(finish_block(&self.acc, s0, step));
+            self.acc = Acc::new(self.ns);
+            self.next_block += 1;
+        }
+        if step < end {
+            self.sample(world);
+        } else {
+            self.prev_step = None;
+        }
+    }
+
+    /// The first step after `step` at which [`Observer::observe`] has something to do: a
+    /// sample, a block's end, the window's start (u64::MAX past the window's end).
+    fn due_after(&self, step: u64) -> u64 {
+        let (start, end) = (self.boundaries[0], *self.boundaries.last().unwrap());
+        if step < start {
+            return start;
+        }
+        let sample = start + ((step - start) / self.every + 1) * self.every;
+        let boundary = self.boundaries.get(self.next_block).copied().filter(|&b| b > step).unwrap_or(u64::MAX);
+        let due = sample.min(boundary);
+        if due > end { u64::MAX } else { due }
     }
 }
 
@@ -336,30 +424,11 @@ pub fn number_of_layers(occupancy: &[f64], filled: f64) -> f64 {
 impl Observer for Layers {
     fn observe(&mut self, world: &World) {
         let step = world.step;
-        let (start, end) = (self.boundaries[0], *self.boundaries.last().unwrap());
-        if step < start || step > end {
+        if step < self.next_due {
             return;
         }
-        let at_boundary = self.next_block < self.boundaries.len() && step == self.boundaries[self.next_block];
-        if !(step - start).is_multiple_of(self.every) && !at_boundary && step != start {
-            return;
-        }
-        if let Some(prev) = self.prev_step
-            && prev < step
-        {
-            self.close_interval(world, prev);
-        }
-        if at_boundary {
-            let s0 = self.boundaries[self.next_block - 1];
-            self.blocks.push(finish_block(&self.acc, s0, step));
-            self.acc = Acc::new(self.ns);
-            self.next_block += 1;
-        }
-        if step < end {
-            self.sample(world);
-        } else {
-            self.prev_step = None;
-        }
+        self.observe_due(world);
+        self.next_due = self.due_after(step);
     }
 
     fn save_state(&self, e: &mut crate::persist::Enc) {
@@ -466,6 +535,69 @@ mod tests {
         // count.
         let placed = vec![p(0, 1, 1.15, 0.5), p(0, 1, 1.3, 1.6)];
         assert_eq!(layers_of(&s, &placed), vec![1, 1]);
+    }
+
+    /// The layer rule by brute force over all pairs, from the centres as the world has them
+    /// (some a little outside [0, Λ)): h counts for i if the periodic distance
+    /// |x_h − x_i| ≤ ℓ_i / 2 and floor ≤ y_h < y_i.
+    fn brute_force(world: &World) -> Vec<u32> {
+        let g = &world.grains;
+        let (w, r_g, base_y) = (world.width(), world.model.r_g, world.drive_now().y);
+        (0..g.len())
+            .map(|i| {
+                let (xi, yi) = (g.x[i], g.y[i]);
+                let half = 0.5 * g.n[i] as f64 * r_g;
+                let floor = world.profile.surface(xi) + base_y;
+                let near = |x: f64| {
+                    let d = x - xi;
+                    (d - w * (d / w).round()).abs() <= half
+                };
+                let count = (0..g.len()).filter(|&h| h != i && g.y[h] < yi && g.y[h] >= floor && near(g.x[h])).count();
+                1 + count as u32
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_walk_in_x_order_counts_what_the_rule_counts() {
+        // Settled mixtures on the ratchet (grains resting on faces, tips and each other,
+        // across the periodic edge), sampled as the layer observer does, the order kept from
+        // sample to sample.
+        let mut outside_seen = 0;
+        for preset in ["table1-5-mono-di", "table1-7-di-tri", "table1-1-monomers"] {
+            let mut w = World::new(&Scene::load(preset).unwrap()).unwrap();
+            let (mut out, mut scratch) = (Vec::new(), LayerScratch::default());
+            let (mut layered, mut outside) = (0, 0);
+            for _ in 0..40 {
+                w.run(200).unwrap();
+                layer_indices_with(&w, &mut out, &mut scratch);
+                assert_eq!(out, brute_force(&w), "{preset} at step {}", w.step);
+                layered += out.iter().filter(|&&l| l > 1).count();
+                outside += w.grains.x.iter().filter(|&&x| !(0.0..w.width()).contains(&x)).count();
+            }
+            assert!(layered > 0, "{preset}: no grain above another");
+            outside_seen += outside;
+        }
+        assert!(outside_seen > 0, "no sample had a centre outside [0, Λ)");
+        // Random piles in a narrow box: many windows wrap, many grains share a window; some
+        // centres a little outside the box.
+        let mut s = still(&[(1, 30), (2, 10), (3, 5)]);
+        s.base.tooth_height = 1.25;
+        let mut rng = crate::sim::rng::SplitMix64::new(7);
+        let w0 = World::new(&s).unwrap();
+        let width = w0.width();
+        for _ in 0..20 {
+            let placed: Vec<_> = (0..45)
+                .map(|k| {
+                    let (sp, n) = if k < 30 { (0, 1) } else if k < 40 { (1, 2) } else { (2, 3) };
+                    p(sp, n, (1.02 * rng.uniform() - 0.01) * width, rng.uniform() * 6.0)
+                })
+                .collect();
+            let w = World::with_placement(&s, &placed).unwrap();
+            let mut out = Vec::new();
+            layer_indices(&w, &mut out);
+            assert_eq!(out, brute_force(&w));
+        }
     }
 
     #[test]
