@@ -177,7 +177,8 @@ pub struct Events {
     /// off, while a launch is being confirmed: (grain, last step of contact, vx, vy).
     pending: Vec<(u32, u64, f64, f64)>,
     open: Vec<Strike>,
-    spare: Vec<Strike>,
+    /// Scratch: strikes begun this step, with their places in `open`.
+    fresh_at: Vec<(usize, Strike)>,
     cell: Vec<i64>,
     /// The x range [lo, hi) of each grain's cell (a little narrower, so that no rounding
     /// hides a crossing).
@@ -229,7 +230,7 @@ impl Events {
             touching: vec![false; ng],
             pending: Vec::new(),
             open: Vec::new(),
-            spare: Vec::new(),
+            fresh_at: Vec::new(),
             cell: Vec::new(),
             bounds: Vec::new(),
             fast: RangeFilter::default(),
@@ -372,13 +373,21 @@ impl Events {
         // Launches: only grains whose contact state changed, and the few pending ones.
         let touch = &world.touch.touching;
         if touch.len() == self.touching.len() && touch[..] != self.touching[..] {
-            for (g, (&now, was)) in touch.iter().zip(self.touching.iter_mut()).enumerate() {
-                if now != *was {
-                    *was = now;
-                    if now {
-                        self.pending.retain(|p| p.0 != g as u32);
-                    } else {
-                        self.pending.push((g as u32, step - 1, world.grains.vx[g], world.grains.vy[g]));
+            // A block of grains none of which changed is one comparison.
+            const B: usize = 64;
+            for (b, (now_b, was_b)) in touch.chunks(B).zip(self.touching.chunks_mut(B)).enumerate() {
+                if now_b == &*was_b {
+                    continue;
+                }
+                for (k, (&now, was)) in now_b.iter().zip(was_b.iter_mut()).enumerate() {
+                    if now != *was {
+                        let g = B * b + k;
+                        *was = now;
+                        if now {
+                            self.pending.retain(|p| p.0 != g as u32);
+                        } else {
+                            self.pending.push((g as u32, step - 1, world.grains.vx[g], world.grains.vy[g]));
+                        }
                     }
                 }
             }
@@ -403,32 +412,36 @@ impl Events {
         let tips = &world.touch.tips;
         let dt = self.dt;
         if tips.windows(2).all(|p| (p[0].sub, p[0].tip) <= (p[1].sub, p[1].tip)) {
-            let old = std::mem::take(&mut self.open);
-            let mut merged = std::mem::take(&mut self.spare);
-            merged.clear();
+            // In place: a contact continues the open strike of its pair (most do: a contact
+            // lasts many steps), or starts one, inserted at its place once the walk is done.
+            let mut fresh_at = std::mem::take(&mut self.fresh_at);
+            fresh_at.clear();
+            let open = &mut self.open;
             let (mut i, mut j) = (0, 0);
             while j < tips.len() {
                 let key = (tips[j].sub, tips[j].tip);
-                while i < old.len() && (old[i].sub, old[i].tip) < key {
-                    merged.push(old[i]);
+                while i < open.len() && (open[i].sub, open[i].tip) < key {
                     i += 1;
                 }
-                let mut s = if i < old.len() && (old[i].sub, old[i].tip) == key {
-                    i += 1;
-                    absorb(old[i - 1], &tips[j], step, dt)
-                } else {
-                    fresh(&tips[j], step, dt)
-                };
+                let known = i < open.len() && (open[i].sub, open[i].tip) == key;
+                let mut s = if known { absorb(open[i], &tips[j], step, dt) } else { fresh(&tips[j], step, dt) };
                 j += 1;
                 while j < tips.len() && (tips[j].sub, tips[j].tip) == key {
                     s = absorb(s, &tips[j], step, dt);
                     j += 1;
                 }
-                merged.push(s);
+                if known {
+                    open[i] = s;
+                    i += 1;
+                } else {
+                    fresh_at.push((i, s));
+                }
             }
-            merged.extend_from_slice(&old[i..]);
-            self.spare = old;
-            self.open = merged;
+            // From the last: each insertion leaves the earlier places as they were.
+            for &(i, s) in fresh_at.iter().rev() {
+                open.insert(i, s);
+            }
+            self.fresh_at = fresh_at;
         } else {
             for c in tips {
                 match self.open.binary_search_by(|s| (s.sub, s.tip).cmp(&(c.sub, c.tip))) {

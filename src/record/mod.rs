@@ -368,7 +368,9 @@ impl<S: Sink> Recorder<S> {
             self.sink.frame(&self.frame)?;
             self.frames += 1;
         }
-        self.send_events()?;
+        if self.events.as_ref().is_some_and(|e| e.list.len() > self.events_sent) {
+            self.send_events()?;
+        }
         let layers = self.layers.as_ref().unwrap();
         if layers.blocks.len() > self.blocks_sent {
             self.blocks_sent = layers.blocks.len();
@@ -400,7 +402,8 @@ impl<S: Sink> Recorder<S> {
         let f = &mut self.frame;
         f.drift.clear();
         f.drift_mean.clear();
-        let x = (0..world.grains.len()).map(|g| world.grains.x_unwrapped(g, w));
+        let g = &world.grains;
+        let x = g.x.iter().zip(&g.image).map(|(&x, &i)| x + i as f64 * w);
         if self.prev_x.is_empty() {
             self.prev_x.extend(x);
             self.first_x.clone_from(&self.prev_x);
@@ -408,17 +411,18 @@ impl<S: Sink> Recorder<S> {
             self.first_t = t;
             return;
         }
-        let (mut d, mut dm) = (vec![0.0; ns], vec![0.0; ns]);
-        for (g, x) in x.enumerate() {
-            let s = self.species[g] as usize;
-            d[s] += x - self.prev_x[g];
-            dm[s] += x - self.first_x[g];
-            self.prev_x[g] = x;
+        // Sums of displacements per species, in the frame's own lists, then divided.
+        f.drift.resize(ns, 0.0);
+        f.drift_mean.resize(ns, 0.0);
+        for ((x, &s), (prev, &first)) in x.zip(&self.species).zip(self.prev_x.iter_mut().zip(&self.first_x)) {
+            f.drift[s as usize] += x - *prev;
+            f.drift_mean[s as usize] += x - first;
+            *prev = x;
         }
         for s in 0..ns {
             let c = self.counts[s].max(1) as f64;
-            f.drift.push(d[s] / (c * (t - self.prev_t)));
-            f.drift_mean.push(dm[s] / (c * (t - self.first_t)));
+            f.drift[s] /= c * (t - self.prev_t);
+            f.drift_mean[s] /= c * (t - self.first_t);
         }
         self.prev_t = t;
     }

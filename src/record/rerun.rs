@@ -81,6 +81,8 @@ pub struct RerunSink {
     /// Frames per chunk (0: [`batch_for`] the scene's sub-grains).
     pub batch: usize,
     scene: Option<StaticScene>,
+    /// First sub-grain and length of every n-mer with n > 1 (the bonds to draw).
+    bonded: Vec<(usize, usize)>,
     names: Vec<String>,
     /// Frames, drift samples and events not yet handed to the writer thread.
     buf: Batch,
@@ -139,6 +141,7 @@ impl RerunSink {
             rec: None,
             batch: 0,
             scene: None,
+            bonded: Vec::new(),
             names: Vec::new(),
             buf: Batch::default(),
             notes: Vec::new(),
@@ -403,6 +406,10 @@ impl Sink for RerunSink {
                 .map_err(|e| err(&path, e))?;
         }
         self.scene = Some(scene.clone());
+        self.bonded = (0..scene.grain_n.len())
+            .filter(|&g| scene.grain_n[g] > 1)
+            .map(|g| (scene.grain_first[g] as usize, scene.grain_n[g] as usize))
+            .collect();
         let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(2);
         let (back_tx, back_rx) = std::sync::mpsc::sync_channel::<Batch>(2);
         let (rec, names) = (self.rec().clone(), self.names.clone());
@@ -424,16 +431,13 @@ impl Sink for RerunSink {
     }
 
     fn frame(&mut self, f: &Frame) -> Result<()> {
-        let scene = self.scene.as_ref().expect("begin() called");
+        debug_assert!(self.scene.is_some(), "begin() called first");
         self.buf.steps.push(f.step as i64);
         let secs = units::to_seconds(f.time);
         self.buf.secs.push(secs);
         self.buf.positions.extend(f.subs.iter().map(|p| [p.x as f32, -p.y as f32]));
-        for (g, &n) in scene.grain_n.iter().enumerate() {
-            if n > 1 {
-                let a = scene.grain_first[g] as usize;
-                self.buf.bonds.push(f.subs[a..a + n as usize].iter().map(|p| [p.x as f32, -p.y as f32]).collect());
-            }
+        for &(a, n) in &self.bonded {
+            self.buf.bonds.push(f.subs[a..a + n].iter().map(|p| [p.x as f32, -p.y as f32]).collect());
         }
         self.buf.base.push([0.0, -f.base_y as f32, 0.0]);
         if !f.drift.is_empty() {

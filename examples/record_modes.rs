@@ -1,0 +1,53 @@
+//! One loop of the recording-overhead measurement, for profilers (perf stat, callgrind): the
+//! 200-monomer Table I scene, settled 50 000 steps, then STEPS steps with the drift observer
+//! and MODE's extra work: `plain` (nothing), `events` (the event detector), `memory` (the
+//! recorder into its in-memory sink), `rerun` (the recorder writing a .rrd file).
+//!
+//! cargo run --release --example record_modes -- MODE [STEPS]
+
+use grain_ratchet::observe::Observer;
+use grain_ratchet::observe::drift::Drift;
+use grain_ratchet::record::rerun::RerunSink;
+use grain_ratchet::record::{MemorySink, RecordOptions, Recorder};
+use grain_ratchet::{Scene, World};
+
+fn main() {
+    let mode = std::env::args().nth(1).unwrap_or_else(|| "plain".into());
+    let steps: u64 = std::env::args().nth(2).map(|s| s.parse().expect("STEPS")).unwrap_or(300_000);
+    let mut s = Scene::load("table1-1-monomers").unwrap();
+    s.run.transient = Some(50_000.0 * s.run.dt);
+    s.run.duration = (50_000 + steps + 1000) as f64 * s.run.dt;
+    let mut w = World::new(&s).unwrap();
+    w.run(50_000).unwrap();
+    let path = std::env::temp_dir().join(format!("record-modes-{}.rrd", std::process::id()));
+    let mut events = grain_ratchet::observe::events::Events::new(&w);
+    let mut memory = Recorder::new(MemorySink::default(), RecordOptions::default());
+    let mut rerun = Recorder::new(RerunSink::new(&path), RecordOptions::default());
+    let extra: Option<&mut dyn Observer> = match mode.as_str() {
+        "plain" => None,
+        "events" => Some(&mut events),
+        "memory" => Some(&mut memory),
+        "rerun" => Some(&mut rerun),
+        m => panic!("mode {m}: allowed plain, events, memory, rerun"),
+    };
+    let mut extra: Vec<&mut dyn Observer> = extra.into_iter().collect();
+    w.track_contacts = extra.iter().any(|o| o.wants_contacts());
+    let t = std::time::Instant::now();
+    let mut drift = Drift::new(&w);
+    drift.observe(&w);
+    for o in extra.iter_mut() {
+        o.observe_after(&w, &drift);
+    }
+    for _ in 0..steps {
+        w.step().unwrap();
+        drift.observe(&w);
+        for o in extra.iter_mut() {
+            o.observe_after(&w, &drift);
+        }
+    }
+    drop(extra);
+    memory.finish().unwrap();
+    rerun.finish().unwrap();
+    println!("{mode}: {steps} steps in {:.1} ms", t.elapsed().as_secs_f64() * 1e3);
+    std::fs::remove_file(&path).ok();
+}
