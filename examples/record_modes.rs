@@ -1,7 +1,8 @@
 //! One loop of the recording-overhead measurement, for profilers (perf stat, callgrind): the
 //! 200-monomer Table I scene, settled 50 000 steps, then STEPS steps with the drift observer
 //! and MODE's extra work: `plain` (nothing), `events` (the event detector), `memory` (the
-//! recorder into its in-memory sink), `rerun` (the recorder writing a .rrd file).
+//! recorder into its in-memory sink), `rerun` (the recorder writing a .rrd file),
+//! `rerun-late` (the same, every frame held until the end: the writer idle during the run).
 //!
 //! cargo run --release --example record_modes -- MODE [STEPS]
 
@@ -22,12 +23,17 @@ fn main() {
     let path = std::env::temp_dir().join(format!("record-modes-{}.rrd", std::process::id()));
     let mut events = grain_ratchet::observe::events::Events::new(&w);
     let mut memory = Recorder::new(MemorySink::default(), RecordOptions::default());
-    let mut rerun = Recorder::new(RerunSink::new(&path), RecordOptions::default());
+    let mut sink = RerunSink::new(&path);
+    if mode == "rerun-late" {
+        // Every frame held until the end: the writer thread idle while the simulation runs.
+        sink.batch = usize::MAX;
+    }
+    let mut rerun = Recorder::new(sink, RecordOptions::default());
     let extra: Option<&mut dyn Observer> = match mode.as_str() {
         "plain" => None,
         "events" => Some(&mut events),
         "memory" => Some(&mut memory),
-        "rerun" => Some(&mut rerun),
+        "rerun" | "rerun-late" => Some(&mut rerun),
         m => panic!("mode {m}: allowed plain, events, memory, rerun"),
     };
     let mut extra: Vec<&mut dyn Observer> = extra.into_iter().collect();
@@ -48,6 +54,7 @@ fn main() {
     drop(extra);
     memory.finish().unwrap();
     rerun.finish().unwrap();
-    println!("{mode}: {steps} steps in {:.1} ms", t.elapsed().as_secs_f64() * 1e3);
+    let cpu = std::fs::read_to_string("/proc/thread-self/schedstat").ok().and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok());
+    println!("{mode}: {steps} steps in {:.1} ms (this thread's CPU time since its start {:.1} ms)", t.elapsed().as_secs_f64() * 1e3, cpu.unwrap_or(f64::NAN) * 1e-6);
     std::fs::remove_file(&path).ok();
 }

@@ -1,9 +1,9 @@
 //! Recording overhead, robust to a busy machine: the 200-monomer Table I scene, settled,
 //! stepped N times with its drift observer (as `ratchet run` does) and without and with the
-//! recorder at the default stride, alternating the two
-//! R times (and the event detector alone, which the recorder runs, and the recorder into its
-//! in-memory sink, without rerun); prints the fastest and the median of each and their
-//! ratios. (The divan bench `cargo bench --bench record` measures the first two loops, one
+//! recorder at the default stride, the two back to back in each of R rounds, in alternating
+//! order (and in each round also the event detector alone, which the recorder runs, and the
+//! recorder into its in-memory sink, without rerun); prints the fastest and the median of
+//! each and their ratios. (The divan bench `cargo bench --bench record` measures the first two loops, one
 //! after the other.)
 //!
 //! cargo run --release --example record_overhead [-- STEPS REPEATS]
@@ -72,10 +72,29 @@ fn main() {
     let (mut plain, mut rec, mut ev, mut ms) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     // The simulation thread's CPU time of the plain and the recorded loops.
     let (mut plain_cpu, mut rec_cpu, mut finish) = (Vec::new(), Vec::new(), Vec::new());
-    for _ in 0..repeats {
+    for round in 0..repeats {
+        // The plain and the recorded loop back to back, their order alternating from round to
+        // round (a machine slowing down or speeding up within a round favours neither).
+        let recorded = |rec: &mut Vec<f64>, rec_cpu: &mut Vec<f64>, finish: &mut Vec<f64>| {
+            let t = Clock::start();
+            let mut r = Recorder::new(RerunSink::new(&path), RecordOptions::default());
+            run(w.clone(), steps, &mut [&mut r]);
+            let f = Instant::now();
+            r.finish().unwrap();
+            finish.push(f.elapsed().as_secs_f64());
+            let (wall, cpu) = t.stop();
+            rec.push(wall);
+            rec_cpu.push(cpu);
+        };
+        if round % 2 == 1 {
+            recorded(&mut rec, &mut rec_cpu, &mut finish);
+        }
         let (wall, cpu) = run(w.clone(), steps, &mut []);
         plain.push(wall);
         plain_cpu.push(cpu);
+        if round % 2 == 0 {
+            recorded(&mut rec, &mut rec_cpu, &mut finish);
+        }
         // The event detection alone (the recorder runs the same detector).
         let mut e = grain_ratchet::observe::events::Events::new(&w);
         ev.push(run(w.clone(), steps, &mut [&mut e]).0);
@@ -85,15 +104,6 @@ fn main() {
         run(w.clone(), steps, &mut [&mut m]);
         m.finish().unwrap();
         ms.push(t.stop().0);
-        let t = Clock::start();
-        let mut r = Recorder::new(RerunSink::new(&path), RecordOptions::default());
-        run(w.clone(), steps, &mut [&mut r]);
-        let f = Instant::now();
-        r.finish().unwrap();
-        finish.push(f.elapsed().as_secs_f64());
-        let (wall, cpu) = t.stop();
-        rec.push(wall);
-        rec_cpu.push(cpu);
     }
     let mut cpu_ratios: Vec<f64> = rec_cpu.iter().zip(&plain_cpu).map(|(r, p)| r / p).collect();
     cpu_ratios.sort_by(f64::total_cmp);

@@ -144,7 +144,7 @@ fn fresh(c: &TipContact, step: u64, dt: f64) -> Strike {
 
 /// A strike continued by one more contact: in a later step, or a second contact of the same
 /// pair in this step (the tip vertex and the tip grain both push).
-fn absorb(mut s: Strike, c: &TipContact, step: u64, dt: f64) -> Strike {
+fn absorb(s: &mut Strike, c: &TipContact, step: u64, dt: f64) {
     s.impulse += c.torque * dt;
     if c.torque.abs() > s.torque.abs() {
         s.torque = c.torque;
@@ -153,7 +153,6 @@ fn absorb(mut s: Strike, c: &TipContact, step: u64, dt: f64) -> Strike {
         s.speed = s.speed.max(c.speed);
     }
     s.last = step;
-    s
 }
 
 /// The event detector (an [`Observer`]).
@@ -172,7 +171,8 @@ pub struct Events {
     flight_steps: u64,
     gap_steps: u64,
     crossing_stride: u64,
-    touching: Vec<bool>,
+    /// Grains touching at the last step, as `BaseTouch::touching` (one bit each).
+    touching: Vec<u64>,
     /// Grains off the base since a step of contact, with their velocity at the first step
     /// off, while a launch is being confirmed: (grain, last step of contact, vx, vy).
     pending: Vec<(u32, u64, f64, f64)>,
@@ -227,7 +227,7 @@ impl Events {
             flight_steps: ((params.min_flight / dt).round() as u64).max(1),
             gap_steps: ((params.strike_gap / dt).round() as u64).max(1),
             crossing_stride: ((0.01 / dt).floor() as u64).max(1),
-            touching: vec![false; ng],
+            touching: vec![0; ng.div_ceil(64)],
             pending: Vec::new(),
             open: Vec::new(),
             fresh_at: Vec::new(),
@@ -372,22 +372,18 @@ impl Events {
         }
         // Launches: only grains whose contact state changed, and the few pending ones.
         let touch = &world.touch.touching;
-        if touch.len() == self.touching.len() && touch[..] != self.touching[..] {
-            // A block of grains none of which changed is one comparison.
-            const B: usize = 64;
-            for (b, (now_b, was_b)) in touch.chunks(B).zip(self.touching.chunks_mut(B)).enumerate() {
-                if now_b == &*was_b {
-                    continue;
-                }
-                for (k, (&now, was)) in now_b.iter().zip(was_b.iter_mut()).enumerate() {
-                    if now != *was {
-                        let g = B * b + k;
-                        *was = now;
-                        if now {
-                            self.pending.retain(|p| p.0 != g as u32);
-                        } else {
-                            self.pending.push((g as u32, step - 1, world.grains.vx[g], world.grains.vy[g]));
-                        }
+        if touch.len() == self.touching.len() {
+            for (k, (&now, was)) in touch.iter().zip(self.touching.iter_mut()).enumerate() {
+                let mut changed = now ^ *was;
+                *was = now;
+                while changed != 0 {
+                    let bit = changed.trailing_zeros() as usize;
+                    changed &= changed - 1;
+                    let g = 64 * k + bit;
+                    if now >> bit & 1 == 1 {
+                        self.pending.retain(|p| p.0 != g as u32);
+                    } else {
+                        self.pending.push((g as u32, step - 1, world.grains.vx[g], world.grains.vy[g]));
                     }
                 }
             }
@@ -423,17 +419,19 @@ impl Events {
                 while i < open.len() && (open[i].sub, open[i].tip) < key {
                     i += 1;
                 }
-                let known = i < open.len() && (open[i].sub, open[i].tip) == key;
-                let mut s = if known { absorb(open[i], &tips[j], step, dt) } else { fresh(&tips[j], step, dt) };
-                j += 1;
-                while j < tips.len() && (tips[j].sub, tips[j].tip) == key {
-                    s = absorb(s, &tips[j], step, dt);
-                    j += 1;
-                }
-                if known {
-                    open[i] = s;
+                if i < open.len() && (open[i].sub, open[i].tip) == key {
+                    while j < tips.len() && (tips[j].sub, tips[j].tip) == key {
+                        absorb(&mut open[i], &tips[j], step, dt);
+                        j += 1;
+                    }
                     i += 1;
                 } else {
+                    let mut s = fresh(&tips[j], step, dt);
+                    j += 1;
+                    while j < tips.len() && (tips[j].sub, tips[j].tip) == key {
+                        absorb(&mut s, &tips[j], step, dt);
+                        j += 1;
+                    }
                     fresh_at.push((i, s));
                 }
             }
@@ -445,7 +443,7 @@ impl Events {
         } else {
             for c in tips {
                 match self.open.binary_search_by(|s| (s.sub, s.tip).cmp(&(c.sub, c.tip))) {
-                    Ok(i) => self.open[i] = absorb(self.open[i], c, step, dt),
+                    Ok(i) => absorb(&mut self.open[i], c, step, dt),
                     Err(i) => self.open.insert(i, fresh(c, step, dt)),
                 }
             }
@@ -566,7 +564,9 @@ impl Observer for Events {
     fn save_state(&self, e: &mut crate::persist::Enc) {
         e.put(&(self.params.min_flight, self.params.strike_gap));
         e.put(&self.list);
-        e.put(&self.touching);
+        // As one bool per grain (the format of checkpoints before the bits).
+        let bools: Vec<bool> = (0..self.species.len()).map(|g| self.touching[g / 64] >> (g % 64) & 1 == 1).collect();
+        e.put(&bools);
         e.put(&self.pending);
         e.put(&self.open);
         e.put(&self.cell);
@@ -578,14 +578,19 @@ impl Observer for Events {
         let (min_flight, strike_gap) = d.get()?;
         *self = Events::with_params(world, EventParams { min_flight, strike_gap });
         d.into(&mut self.list)?;
-        d.into(&mut self.touching)?;
+        let mut bools: Vec<bool> = Vec::new();
+        d.into(&mut bools)?;
+        self.touching = vec![0; bools.len().div_ceil(64)];
+        for (g, &b) in bools.iter().enumerate() {
+            self.touching[g / 64] |= (b as u64) << (g % 64);
+        }
         d.into(&mut self.pending)?;
         d.into(&mut self.open)?;
         d.into(&mut self.cell)?;
         d.into(&mut self.bounds)?;
         d.into(&mut self.started)?;
         let (ng, nsub) = (world.grains.len(), world.subs.len());
-        let bad = self.touching.len() != ng
+        let bad = bools.len() != ng
             || (self.started && (self.cell.len() != ng || self.bounds.len() != ng))
             || self.pending.iter().any(|p| p.0 as usize >= ng)
             || self.open.iter().any(|s| s.grain as usize >= ng || s.sub as usize >= nsub)

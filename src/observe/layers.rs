@@ -80,6 +80,9 @@ pub fn layer_indices_with(world: &World, out: &mut Vec<u32>, scratch: &mut Layer
     let wx = &mut scratch.wx;
     wx.clear();
     wx.extend(g.x.iter().map(|&x| {
+        if (0.0..w).contains(&x) {
+            return x;
+        }
         let u = x.rem_euclid(w);
         if u < w { u } else { 0.0 }
     }));

@@ -143,8 +143,9 @@ struct Remap {
 /// Per-step contact bookkeeping, filled by the base stage only when asked for (events).
 #[derive(Clone, Debug, Default)]
 pub struct BaseTouch {
-    /// Grain touches the base or a tip grain this step.
-    pub touching: Vec<bool>,
+    /// Grains touching the base or a tip grain this step, one bit each: grain g is bit g % 64
+    /// of word g / 64 ([`BaseTouch::is_touching`]).
+    pub touching: Vec<u64>,
     /// (grain, sub-grain, tip index, normal speed into the tip, torque about the grain's
     /// centre) for every contact of a sub-grain with a tip grain or tip vertex this step.
     pub tips: Vec<TipContact>,
@@ -157,6 +158,13 @@ pub struct TipContact {
     pub tip: i64,
     pub speed: f64,
     pub torque: f64,
+}
+
+impl BaseTouch {
+    /// Whether grain g touched the base or a tip grain this step.
+    pub fn is_touching(&self, g: usize) -> bool {
+        self.touching.get(g / 64).is_some_and(|w| w >> (g % 64) & 1 == 1)
+    }
 }
 
 /// The whole simulation state.
@@ -898,7 +906,7 @@ impl World {
         let (ec, dt) = (self.ec, self.dt);
         if track {
             self.touch.touching.clear();
-            self.touch.touching.resize(self.grains.len(), false);
+            self.touch.touching.resize(self.grains.len().div_ceil(64), 0);
             self.touch.tips.clear();
         }
         let mut min_s = f64::INFINITY;
@@ -1021,7 +1029,8 @@ impl World {
                 self.kicked.push(k as u32);
             }
             if track && touched {
-                self.touch.touching[s.grain[k] as usize] = true;
+                let g = s.grain[k] as usize;
+                self.touch.touching[g / 64] |= 1 << (g % 64);
             }
         }
         if ec {
