@@ -54,7 +54,19 @@ fn main() {
     drop(extra);
     memory.finish().unwrap();
     rerun.finish().unwrap();
-    let cpu = std::fs::read_to_string("/proc/thread-self/schedstat").ok().and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok());
-    println!("{mode}: {steps} steps in {:.1} ms (this thread's CPU time since its start {:.1} ms)", t.elapsed().as_secs_f64() * 1e3, cpu.unwrap_or(f64::NAN) * 1e-6);
+    let elapsed = t.elapsed().as_secs_f64() * 1e3;
+    // This thread since its start (Linux): time on a CPU, time runnable but waiting for one,
+    // and its voluntary (blocking) and involuntary (preempted) context switches.
+    let sched = std::fs::read_to_string("/proc/thread-self/schedstat").unwrap_or_default();
+    let f: Vec<f64> = sched.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+    let status = std::fs::read_to_string("/proc/thread-self/status").unwrap_or_default();
+    let switches = |key: &str| status.lines().find(|l| l.starts_with(key)).and_then(|l| l.split_whitespace().nth(1)).unwrap_or("?").to_string();
+    println!(
+        "{mode}: {steps} steps in {elapsed:.1} ms; this thread since its start: on a CPU {:.1} ms, waiting for one {:.1} ms, {} blocking and {} preempted context switches",
+        f.first().copied().unwrap_or(f64::NAN) * 1e-6,
+        f.get(1).copied().unwrap_or(f64::NAN) * 1e-6,
+        switches("voluntary_ctxt_switches"),
+        switches("nonvoluntary_ctxt_switches")
+    );
     std::fs::remove_file(&path).ok();
 }

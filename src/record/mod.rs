@@ -2,9 +2,9 @@
 //! the rerun sink is in [`rerun`] (cargo feature `rerun`, on by default).
 //!
 //! A [`Recorder`] is an [`Observer`]: it owns an event detector ([`Events`]) and a layer
-//! observer ([`Layers`]) and, every `every` steps inside the time window, builds a [`Frame`]
-//! from the world (sub-grain positions, grain poses, the base's displacement, the
-//! per-species drift) and hands it to the sink, with the events as they are detected and
+//! observer ([`Layers`]) and, every `every` steps inside the time window, hands the sink a
+//! [`FrameView`] of the world (sub-grain positions, grain poses, the base's displacement,
+//! borrowed, not copied; and the per-species drift), with the events as they are detected and
 //! the per-layer ⟨v_L⟩ and ⟨m_L⟩ at the end of every block. A run without a recorder does
 //! none of this.
 
@@ -171,7 +171,8 @@ impl StaticScene {
     }
 }
 
-/// One instant of the run, read from the world.
+/// One instant of the run, copied from the world (what [`MemorySink`] keeps; sinks are
+/// handed a borrowed [`FrameView`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Frame {
     pub step: u64,
@@ -179,10 +180,9 @@ pub struct Frame {
     pub time: f64,
     /// The base's displacement y_b.
     pub base_y: f64,
-    /// Sub-grain centres (lab frame, x of each grain's centre of mass in [0, Λ)).
+    /// Sub-grain centres (lab frame, x of each grain's centre of mass near [0, Λ): wrapped when the neighbour lists are rebuilt).
     pub subs: Vec<DVec2>,
-    /// Grain centres of mass and angles (empty when the sink does not want them,
-    /// [`Sink::wants_poses`]).
+    /// Grain centres of mass and angles.
     pub grains: Vec<DVec2>,
     pub theta: Vec<f64>,
     /// Per species: mean horizontal velocity since the previous frame (from unwrapped
@@ -193,31 +193,63 @@ pub struct Frame {
 }
 
 impl Frame {
+    /// The world's current state (no drift).
     pub fn from_world(world: &World) -> Self {
-        let mut f = Frame::default();
-        f.fill(world);
-        f
+        FrameView::of_world(world, &[], &[]).to_frame()
     }
+}
 
-    /// Overwrite with the world's current state (keeps the allocations; drift untouched).
-    pub fn fill(&mut self, world: &World) {
-        self.fill_with(world, true);
-    }
+/// One instant of the run as the sink sees it: the world's own arrays, borrowed for the
+/// duration of [`Sink::frame`] (no copy per frame; a sink that keeps a frame makes a
+/// [`Frame`] of it, [`FrameView::to_frame`]).
+#[derive(Clone, Copy, Debug)]
+pub struct FrameView<'a> {
+    pub step: u64,
+    /// Simulation time.
+    pub time: f64,
+    /// The base's displacement y_b.
+    pub base_y: f64,
+    /// Sub-grain centres (lab frame, x of each grain's centre of mass near [0, Λ), as in [`Frame::subs`]).
+    pub sub_x: &'a [f64],
+    pub sub_y: &'a [f64],
+    /// Grain centres of mass and angles.
+    pub grain_x: &'a [f64],
+    pub grain_y: &'a [f64],
+    pub theta: &'a [f64],
+    /// As [`Frame::drift`] and [`Frame::drift_mean`] (empty on the first frame).
+    pub drift: &'a [f64],
+    pub drift_mean: &'a [f64],
+}
 
-    /// As [`Frame::fill`]; the grains' centres and angles only if `poses` (a sink that draws
-    /// sub-grains and bonds does not need them, and the copy is per frame).
-    pub fn fill_with(&mut self, world: &World, poses: bool) {
-        self.step = world.step;
-        self.time = world.time();
-        self.base_y = world.drive_now().y;
+impl FrameView<'_> {
+    /// The world's state at this instant (the drift lists as given).
+    pub fn of_world<'a>(world: &'a World, drift: &'a [f64], drift_mean: &'a [f64]) -> FrameView<'a> {
         let (s, g) = (&world.subs, &world.grains);
-        self.subs.clear();
-        self.subs.extend(s.x.iter().zip(&s.y).map(|(&x, &y)| DVec2::new(x, y)));
-        self.grains.clear();
-        self.theta.clear();
-        if poses {
-            self.grains.extend(g.x.iter().zip(&g.y).map(|(&x, &y)| DVec2::new(x, y)));
-            self.theta.extend_from_slice(&g.theta);
+        FrameView {
+            step: world.step,
+            time: world.time(),
+            base_y: world.drive_now().y,
+            sub_x: &s.x,
+            sub_y: &s.y,
+            grain_x: &g.x,
+            grain_y: &g.y,
+            theta: &g.theta,
+            drift,
+            drift_mean,
+        }
+    }
+
+    /// An owned copy.
+    pub fn to_frame(&self) -> Frame {
+        Frame {
+            step: self.step,
+            time: self.time,
+            base_y: self.base_y,
+            subs: self.sub_x.iter().zip(self.sub_y).map(|(&x, &y)| DVec2::new(x, y)).collect(),
+            grains: self.grain_x.iter().zip(self.grain_y).map(|(&x, &y)| DVec2::new(x, y)).collect(),
+            theta: self.theta.to_vec(),
+            drift: self.drift.to_vec(),
+            drift_mean: self.drift_mean.to_vec(),
         }
     }
 }
@@ -227,7 +259,7 @@ impl Frame {
 pub trait Sink {
     /// Called once, before the first frame.
     fn begin(&mut self, scene: &StaticScene) -> Result<()>;
-    fn frame(&mut self, frame: &Frame) -> Result<()>;
+    fn frame(&mut self, frame: &FrameView) -> Result<()>;
     /// Newly detected events (each with its own step and time, which may be before the
     /// current frame's: a launch is confirmed after the flight has lasted a while).
     fn events(&mut self, events: &[Event]) -> Result<()>;
@@ -235,11 +267,6 @@ pub trait Sink {
     fn layers(&mut self, step: u64, time: f64, layers: &LayerBlock) -> Result<()>;
     /// Flush and close.
     fn finish(&mut self) -> Result<()>;
-    /// Whether frames must carry the grains' centres and angles ([`Frame::grains`],
-    /// [`Frame::theta`]); default yes.
-    fn wants_poses(&self) -> bool {
-        true
-    }
 }
 
 /// A sink that keeps counts and the last frame in memory (tests, and runs that only want the
@@ -260,12 +287,13 @@ impl Sink for MemorySink {
         self.begun = true;
         Ok(())
     }
-    fn frame(&mut self, frame: &Frame) -> Result<()> {
+    fn frame(&mut self, frame: &FrameView) -> Result<()> {
         self.frame_steps.push(frame.step);
+        let f = frame.to_frame();
         if self.first.is_none() {
-            self.first = Some(frame.clone());
+            self.first = Some(f.clone());
         }
-        self.last = Some(frame.clone());
+        self.last = Some(f);
         Ok(())
     }
     fn events(&mut self, events: &[Event]) -> Result<()> {
@@ -288,7 +316,9 @@ pub struct Recorder<S: Sink> {
     pub opts: RecordOptions,
     events: Option<Events>,
     layers: Option<Layers>,
-    frame: Frame,
+    /// The drift lists of the current frame (per species).
+    drift_now: Vec<f64>,
+    drift_mean_now: Vec<f64>,
     /// Unwrapped x of every grain at the previous and the first recorded frame, and when.
     prev_x: Vec<f64>,
     first_x: Vec<f64>,
@@ -310,7 +340,8 @@ impl<S: Sink> Recorder<S> {
             opts: RecordOptions { every: opts.every.max(1), ..opts },
             events: None,
             layers: None,
-            frame: Frame::default(),
+            drift_now: Vec::new(),
+            drift_mean_now: Vec::new(),
             prev_x: Vec::new(),
             first_x: Vec::new(),
             prev_t: 0.0,
@@ -363,9 +394,8 @@ impl<S: Sink> Recorder<S> {
         layers.observe(world);
         let step = world.step;
         if step.is_multiple_of(self.opts.every) && self.in_window(step) {
-            self.frame.fill_with(world, self.sink.wants_poses());
             self.drift(world);
-            self.sink.frame(&self.frame)?;
+            self.sink.frame(&FrameView::of_world(world, &self.drift_now, &self.drift_mean_now))?;
             self.frames += 1;
         }
         if self.events.as_ref().is_some_and(|e| e.list.len() > self.events_sent) {
@@ -399,9 +429,9 @@ impl<S: Sink> Recorder<S> {
         let w = world.width();
         let t = world.time();
         let ns = self.counts.len();
-        let f = &mut self.frame;
-        f.drift.clear();
-        f.drift_mean.clear();
+        let (drift, drift_mean) = (&mut self.drift_now, &mut self.drift_mean_now);
+        drift.clear();
+        drift_mean.clear();
         let g = &world.grains;
         let x = g.x.iter().zip(&g.image).map(|(&x, &i)| x + i as f64 * w);
         if self.prev_x.is_empty() {
@@ -412,17 +442,17 @@ impl<S: Sink> Recorder<S> {
             return;
         }
         // Sums of displacements per species, in the frame's own lists, then divided.
-        f.drift.resize(ns, 0.0);
-        f.drift_mean.resize(ns, 0.0);
+        drift.resize(ns, 0.0);
+        drift_mean.resize(ns, 0.0);
         for ((x, &s), (prev, &first)) in x.zip(&self.species).zip(self.prev_x.iter_mut().zip(&self.first_x)) {
-            f.drift[s as usize] += x - *prev;
-            f.drift_mean[s as usize] += x - first;
+            drift[s as usize] += x - *prev;
+            drift_mean[s as usize] += x - first;
             *prev = x;
         }
         for s in 0..ns {
             let c = self.counts[s].max(1) as f64;
-            f.drift[s] /= c * (t - self.prev_t);
-            f.drift_mean[s] /= c * (t - self.first_t);
+            drift[s] /= c * (t - self.prev_t);
+            drift_mean[s] /= c * (t - self.first_t);
         }
         self.prev_t = t;
     }

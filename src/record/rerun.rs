@@ -22,7 +22,7 @@
 //! (`send_columns`), built on a writer thread of the sink's own (the events' text too), so
 //! the per-frame cost in the simulation's loop is copying the positions.
 
-use super::{Frame, Sink, StaticScene};
+use super::{FrameView, Sink, StaticScene};
 use crate::error::{Error, Result};
 use crate::observe::events::{Event, EventKind};
 use crate::observe::layers::LayerBlock;
@@ -430,14 +430,15 @@ impl Sink for RerunSink {
         Ok(())
     }
 
-    fn frame(&mut self, f: &Frame) -> Result<()> {
+    fn frame(&mut self, f: &FrameView) -> Result<()> {
         debug_assert!(self.scene.is_some(), "begin() called first");
         self.buf.steps.push(f.step as i64);
         let secs = units::to_seconds(f.time);
         self.buf.secs.push(secs);
-        self.buf.positions.extend(f.subs.iter().map(|p| [p.x as f32, -p.y as f32]));
+        let flat = |(&x, &y): (&f64, &f64)| [x as f32, -y as f32];
+        self.buf.positions.extend(f.sub_x.iter().zip(f.sub_y).map(flat));
         for &(a, n) in &self.bonded {
-            self.buf.bonds.push(f.subs[a..a + n].iter().map(|p| [p.x as f32, -p.y as f32]).collect());
+            self.buf.bonds.push(f.sub_x[a..a + n].iter().zip(&f.sub_y[a..a + n]).map(flat).collect());
         }
         self.buf.base.push([0.0, -f.base_y as f32, 0.0]);
         if !f.drift.is_empty() {
@@ -458,10 +459,6 @@ impl Sink for RerunSink {
     fn events(&mut self, events: &[Event]) -> Result<()> {
         self.buf.events.extend_from_slice(events);
         Ok(())
-    }
-
-    fn wants_poses(&self) -> bool {
-        false
     }
 
     fn layers(&mut self, step: u64, time: f64, layers: &LayerBlock) -> Result<()> {
