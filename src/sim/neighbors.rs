@@ -82,6 +82,11 @@ impl NeighborList {
     /// sub-grain k, in a box of width `width`. Returns false if the positions span too many
     /// cells to bin (a blown-up state).
     pub fn build(&mut self, x: &[f64], y: &[f64], grain: &[u32], width: f64) -> bool {
+        build_dispatched(self, x, y, grain, width)
+    }
+
+    #[inline(always)]
+    fn build_body(&mut self, x: &[f64], y: &[f64], grain: &[u32], width: f64) -> bool {
         let n = x.len();
         self.i.clear();
         self.j.clear();
@@ -304,6 +309,14 @@ impl NeighborList {
     pub fn is_empty(&self) -> bool {
         self.i.is_empty()
     }
+}
+
+dispatch! {
+/// [`NeighborList::build`], compiled for AVX2 too (chosen at run time; the same operations,
+/// so the same list).
+fn build_dispatched(list: &mut NeighborList, x: &[f64], y: &[f64], grain: &[u32], width: f64) -> bool {
+    list.build_body(x, y, grain, width)
+}
 }
 
 dispatch! {
