@@ -62,3 +62,28 @@ fn avx2_and_baseline_loops_give_the_same_bits() {
         assert_eq!(hashes[0], hashes[1], "{name}: AVX2 and baseline loops differ");
     }
 }
+
+/// The pair filter reads the contact memories' active flags from a bit per pair
+/// (`World::pair_active`): at every step, across rebuilds and after a checkpoint restore,
+/// the bits are the memories' flags, on scenes with contacts starting and ending every step.
+#[test]
+fn the_pair_filter_bits_follow_the_contact_memories() {
+    for name in ["table1-5-mono-di", "table1-3-trimers", "benches/lammps/flat-200-monomers.toml"] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
+        let scene = Scene::load(if name.ends_with(".toml") { path.to_str().unwrap() } else { name }).unwrap();
+        let mut w = World::new(&scene).unwrap();
+        let (builds0, mut active_seen) = (w.neighbors.builds, 0usize);
+        for _ in 0..3000 {
+            w.step().unwrap();
+            assert!(w.pair_active_in_sync(), "{name} at step {}", w.step);
+            active_seen += w.pair_active.iter().map(|b| b.count_ones() as usize).sum::<usize>();
+        }
+        assert!(w.neighbors.builds > builds0 + 10, "{name}: too few rebuilds to test");
+        assert!(active_seen > 0, "{name}: no contact");
+        let mut e = grain_ratchet::persist::Enc::new();
+        w.save_state(&mut e);
+        let back = World::load_state(&scene, &mut grain_ratchet::persist::Dec::new(&e.buf)).unwrap();
+        assert!(back.pair_active_in_sync(), "{name}: restored");
+        assert_eq!(back.pair_active, w.pair_active, "{name}: restored");
+    }
+}

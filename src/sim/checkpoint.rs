@@ -238,6 +238,7 @@ impl World {
         if !w.pair_mem.is_empty() {
             check_len("the pair contact memory", w.pair_mem.len(), pairs)?;
         }
+        w.sync_pair_active();
         d.into(&mut w.base_mem)?;
         check_len("the base contact memory", w.base_mem.len(), ns)?;
         w.base_next.clear();

@@ -1,5 +1,6 @@
 //! The first pass of the pair stage: which listed pairs are in contact (d² < r²) or were at
-//! the last step (their memory is active), as their indices in list order.
+//! the last step (their memory is active: a bit per pair, `World::pair_active`), as their
+//! indices in list order.
 //!
 //! Two copies of the same test: a scalar loop, and with AVX2 four pairs at a time (the
 //! positions gathered, the four indices written at once and the count advanced by how many
@@ -8,11 +9,12 @@
 //! they list the same pairs; `sim::simd` chooses at run time and a test compares them on
 //! random lists.
 
-use super::contact_events::Mem;
 use std::mem::MaybeUninit;
 
-/// Write the indices p of the pairs (i[p], j[p]) with d² < r2 or `mem[p].active` into
-/// `room`, in order; return how many. All slices have the list's length but `x`, `y`.
+/// Write the indices p of the pairs (i[p], j[p]) with d² < r2 or bit p of `active` (bit
+/// p % 64 of word p / 64) into
+/// `room`, in order; return how many. All slices have the list's length but `x`, `y` and
+/// `active` (a bit per pair).
 ///
 /// Panics unless every index is below `bound` ≤ the length of `x` and `y` (the caller
 /// passes the neighbour list's bound, so the pairs are not checked one by one), and
@@ -23,17 +25,17 @@ pub(crate) fn contacts_into(
     i: &[u32],
     j: &[u32],
     shift: &[f64],
-    mem: &[Mem],
+    active: &[u64],
     x: &[f64],
     y: &[f64],
     bound: u32,
     r2: f64,
 ) -> usize {
     let np = i.len();
-    assert!(j.len() == np && shift.len() == np && mem.len() == np && room.len() >= np);
+    assert!(j.len() == np && shift.len() == np && active.len() == np.div_ceil(64) && room.len() >= np);
     assert!(bound as usize <= x.len().min(y.len()) && bound <= i32::MAX as u32);
     debug_assert!(i.iter().chain(j).all(|&k| k < bound));
-    let l = List { i, j, shift, mem, x, y, r2 };
+    let l = List { i, j, shift, active, x, y, r2 };
     #[cfg(target_arch = "x86_64")]
     if super::simd::avx2() {
         // SAFETY: AVX2 is present (avx2()); the indices are below bound ≤ len(x), len(y)
@@ -49,7 +51,7 @@ struct List<'a> {
     i: &'a [u32],
     j: &'a [u32],
     shift: &'a [f64],
-    mem: &'a [Mem],
+    active: &'a [u64],
     x: &'a [f64],
     y: &'a [f64],
     r2: f64,
@@ -58,7 +60,7 @@ struct List<'a> {
 /// The scalar loop from pair `p0` on, with `m0` indices already written.
 #[inline(always)]
 unsafe fn contacts_scalar(room: &mut [MaybeUninit<u32>], l: &List, p0: usize, m0: usize) -> usize {
-    let List { i, j, shift, mem, x, y, r2 } = *l;
+    let List { i, j, shift, active, x, y, r2 } = *l;
     let mut m = m0;
     for p in p0..i.len() {
         let (a, b) = (i[p] as usize, j[p] as usize);
@@ -66,7 +68,7 @@ unsafe fn contacts_scalar(room: &mut [MaybeUninit<u32>], l: &List, p0: usize, m0
         unsafe {
             let rx = x.get_unchecked(a) - x.get_unchecked(b) + shift[p];
             let ry = y.get_unchecked(a) - y.get_unchecked(b);
-            let keep = (rx * rx + ry * ry < r2) | mem[p].active;
+            let keep = (rx * rx + ry * ry < r2) | (active[p / 64] >> (p % 64) & 1 == 1);
             room.get_unchecked_mut(m).write(p as u32);
             m += keep as usize;
         }
@@ -99,7 +101,7 @@ const PACK: [([i32; 4], u8); 16] = {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn contacts_avx2(room: &mut [MaybeUninit<u32>], l: &List) -> usize {
-    let List { i, j, shift, mem, x, y, r2 } = *l;
+    let List { i, j, shift, active, x, y, r2 } = *l;
     use std::arch::x86_64::*;
     let np = i.len();
     let r2v = _mm256_set1_pd(r2);
@@ -120,11 +122,9 @@ unsafe fn contacts_avx2(room: &mut [MaybeUninit<u32>], l: &List) -> usize {
             let ry = _mm256_sub_pd(_mm256_i32gather_pd::<8>(yp, ii), _mm256_i32gather_pd::<8>(yp, jj));
             let d2 = _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry));
             let near = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, r2v)) as usize;
-            let active = mem[p].active as usize
-                | (mem[p + 1].active as usize) << 1
-                | (mem[p + 2].active as usize) << 2
-                | (mem[p + 3].active as usize) << 3;
-            let (pos, n) = PACK[near | active];
+            // p is a multiple of 4: its four bits lie in one word.
+            let was = (active[p / 64] >> (p % 64) & 0xF) as usize;
+            let (pos, n) = PACK[near | was];
             let idx = _mm_add_epi32(_mm_loadu_si128(pos.as_ptr() as *const __m128i), _mm_set1_epi32(p as i32));
             _mm_storeu_si128(out.add(m) as *mut __m128i, idx);
             m += n as usize;
@@ -141,12 +141,13 @@ mod tests {
     use crate::sim::rng::SplitMix64;
 
     /// Both copies list the same pairs as the plain definition, on random lists of every
-    /// length up to 41 (so every tail length), with NaN positions and active memories.
+    /// length up to 41 (so every tail length) and a few over one word of active bits, with
+    /// NaN positions and active memories.
     #[test]
     fn scalar_and_avx2_list_the_same_pairs() {
         let mut rng = SplitMix64::new(5);
         let n = 60;
-        for np in 0..42 {
+        for np in (0usize..42).chain([64, 100, 131]) {
             for round in 0..20 {
                 let mut x: Vec<f64> = (0..n).map(|_| rng.uniform() * 3.0).collect();
                 let y: Vec<f64> = (0..n).map(|_| rng.uniform() * 3.0).collect();
@@ -156,14 +157,18 @@ mod tests {
                 let i: Vec<u32> = (0..np).map(|_| (rng.uniform() * 30.0) as u32).collect();
                 let j: Vec<u32> = i.iter().map(|&a| a + 1 + (rng.uniform() * 29.0) as u32).collect();
                 let shift: Vec<f64> = (0..np).map(|_| if rng.uniform() < 0.2 { -3.0 } else { 0.0 }).collect();
-                let mem: Vec<Mem> = (0..np).map(|_| Mem { active: rng.uniform() < 0.3, ..Default::default() }).collect();
+                let mem: Vec<bool> = (0..np).map(|_| rng.uniform() < 0.3).collect();
+                let mut active = vec![0u64; np.div_ceil(64)];
+                for (p, &a) in mem.iter().enumerate() {
+                    active[p / 64] |= (a as u64) << (p % 64);
+                }
                 let r2 = 1.0;
                 let want: Vec<u32> = (0..np)
                     .filter(|&p| {
                         let (a, b) = (i[p] as usize, j[p] as usize);
                         let rx = x[a] - x[b] + shift[p];
                         let ry = y[a] - y[b];
-                        rx * rx + ry * ry < r2 || mem[p].active
+                        rx * rx + ry * ry < r2 || mem[p]
                     })
                     .map(|p| p as u32)
                     .collect();
@@ -171,7 +176,7 @@ mod tests {
                 for wide in [false, true] {
                     crate::sim::simd::set(wide);
                     let mut room = vec![MaybeUninit::new(u32::MAX); np];
-                    let m = contacts_into(&mut room, &i, &j, &shift, &mem, &x, &y, n as u32, r2);
+                    let m = contacts_into(&mut room, &i, &j, &shift, &active, &x, &y, n as u32, r2);
                     got.push(room[..m].iter().map(|v| unsafe { v.assume_init() }).collect::<Vec<u32>>());
                 }
                 crate::sim::simd::set(true);

@@ -193,6 +193,10 @@ pub struct World {
     /// Shear evaluated and applied at the contact point (`model.shear_at = "contact"`).
     contact_point: bool,
     pub(crate) pair_mem: Vec<Mem>,
+    /// `pair_mem[p].active` as bit p % 64 of word p / 64 (what the pair filter reads: a bit
+    /// per pair instead of a 40-byte memory per pair, every step). Kept equal to the memories
+    /// wherever they change (`sync_pair_active` after a rebuild or a restore).
+    pub pair_active: Vec<u64>,
     pub(crate) base_mem: Vec<BaseSlot>,
     /// This step's base contacts while the base stage runs (then swapped with `base_mem`):
     /// written in place, so that no slot is built on the stack and copied. Slots of
@@ -298,6 +302,7 @@ impl World {
             ec: scene.run.integrator == IntegratorKind::VerletEc,
             contact_point: scene.model.shear_at == ShearAt::Contact,
             pair_mem: Vec::new(),
+            pair_active: Vec::new(),
             base_mem: vec![BaseSlot::default(); ns],
             base_next: vec![BaseSlot::default(); ns],
             impulses: false,
@@ -699,6 +704,7 @@ impl World {
                 let src = if found == u32::MAX { &none } else { &old.mem[found as usize] };
                 self.pair_mem[p] = *src;
             }
+            self.sync_pair_active();
         }
         self.remap = old;
         let lim = self.drive.amplitude
@@ -770,6 +776,7 @@ impl World {
         let s = &mut self.subs;
         let g = &self.grains;
         let mem = &mut self.pair_mem;
+        let active = &mut self.pair_active;
         let mut any = false;
         for p in 0..nl.i.len() {
             let (i, j) = (nl.i[p] as usize, nl.j[p] as usize);
@@ -779,6 +786,7 @@ impl World {
             if d2 >= r * r {
                 if EC && mem[p].active {
                     mem[p].active = false;
+                    active[p / 64] &= !(1 << (p % 64));
                     if let Some((jx, jy)) = ce::exit(r, &mem[p], dt) {
                         s.jx[i] += jx;
                         s.jy[i] += jy;
@@ -808,6 +816,7 @@ impl World {
                 let now = Mem { active: true, d, vn: vx * nx + vy * ny, damp: (fx - el * nx, fy - el * ny) };
                 let k = if mem[p].active { None } else { ce::entry(r, &now, dt) };
                 mem[p] = now;
+                active[p / 64] |= 1 << (p % 64);
                 if let Some((jx, jy)) = k {
                     s.jx[i] += jx;
                     s.jy[i] += jy;
@@ -819,6 +828,22 @@ impl World {
             }
         }
         self.impulses |= any;
+    }
+
+    /// Set `pair_active` from `pair_mem` (after the memories were rebuilt or restored).
+    pub(crate) fn sync_pair_active(&mut self) {
+        self.pair_active.clear();
+        self.pair_active.resize(self.pair_mem.len().div_ceil(64), 0);
+        for (p, m) in self.pair_mem.iter().enumerate() {
+            self.pair_active[p / 64] |= (m.active as u64) << (p % 64);
+        }
+    }
+
+    /// Whether `pair_active` is `pair_mem`'s active flags (tests).
+    pub fn pair_active_in_sync(&self) -> bool {
+        self.pair_active.len() == self.pair_mem.len().div_ceil(64)
+            && self.pair_mem.iter().enumerate().all(|(p, m)| (self.pair_active[p / 64] >> (p % 64) & 1 == 1) == m.active)
+            && self.pair_active.last().is_none_or(|&w| self.pair_mem.len() % 64 == 0 || w >> (self.pair_mem.len() % 64) == 0)
     }
 
     /// Pair forces with the contact-event correction (see `sim::contact_events`). Two passes:
@@ -834,6 +859,7 @@ impl World {
         let s = &mut self.subs;
         let np = nl.i.len();
         let (pi, pj, shift, mem) = (&nl.i[..np], &nl.j[..np], &nl.shift[..np], &mut self.pair_mem[..np]);
+        let active = &mut self.pair_active[..np.div_ceil(64)];
         // Every per-sub-grain slice has length n: one check of i and j per pair lets the
         // compiler drop the others.
         let n = s.x.len();
@@ -847,7 +873,7 @@ impl World {
             let room = &mut hits.spare_capacity_mut()[..np];
             // Every listed sub-grain index is below the list's bound (checked once there,
             // not per pair: the bounds tests were half this pass's instructions).
-            let m = super::pair_filter::contacts_into(room, pi, pj, shift, mem, x, y, nl.bound(), r2);
+            let m = super::pair_filter::contacts_into(room, pi, pj, shift, active, x, y, nl.bound(), r2);
             // SAFETY: contacts_into wrote the first m ≤ np slots.
             unsafe { hits.set_len(m) };
         }
@@ -872,10 +898,12 @@ impl World {
                 let now = Mem { active: true, d, vn: vx * nx + vy * ny, damp: (fx - el * nx, fy - el * ny) };
                 let k = if mem[p].active { None } else { ce::entry(r, &now, dt) };
                 mem[p] = now;
+                active[p / 64] |= 1 << (p % 64);
                 k
             } else {
                 // Listed only because it was in contact: it has just left.
                 mem[p].active = false;
+                active[p / 64] &= !(1 << (p % 64));
                 ce::exit(r, &mem[p], dt)
             };
             if let Some((jx, jy)) = kick {
