@@ -62,14 +62,16 @@ impl NeighborList {
             return true;
         }
         let s2 = self.skin * self.skin;
-        if !moved_past(x, y, &self.x_ref, &self.y_ref, 0.25 * s2) {
+        // Both tests from one pass over the positions.
+        let m = motion(x, y, &self.x_ref, &self.y_ref, &self.floor, 0.25 * s2);
+        if !m.moved {
             return false;
         }
         // A NaN or infinite position: rebuild (and let the step report the blow-up).
-        if !x.iter().chain(y).all(|v| v.is_finite()) {
+        if !m.finite {
             return true;
         }
-        let [x0, x1, y0, y1, above] = motion_box(x, y, &self.x_ref, &self.y_ref, &self.floor);
+        let [x0, x1, y0, y1, above] = m.bounds;
         let (wx, wy) = (x1 - x0, y1 - y0);
         // And no sub-grain strays more than r_g in x: rebuilds wrap the grains into the box,
         // which the minimum-image shifts and the cell binning rely on (a sub-grain at most
@@ -319,75 +321,70 @@ fn build_dispatched(list: &mut NeighborList, x: &[f64], y: &[f64], grain: &[u32]
 }
 }
 
-dispatch! {
-/// Whether some point (x, y) lies farther than √lim from its reference (xr, yr), or is NaN.
-fn moved_past(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], lim: f64) -> bool {
-    let n = x.len();
-    let (x, y, xr, yr) = (&x[..n], &y[..n], &xr[..n], &yr[..n]);
-    // In chunks without an early exit inside, so that the test vectorises. `!(d <= lim)`
-    // is also true for NaN, so a blown-up state triggers a rebuild.
-    const CHUNK: usize = 32;
-    let mut k0 = 0;
-    while k0 < n {
-        let k1 = (k0 + CHUNK).min(n);
-        let mut out = false;
-        for k in k0..k1 {
-            let dx = x[k] - xr[k];
-            let dy = y[k] - yr[k];
-            out |= !(dx * dx + dy * dy <= lim);
-        }
-        if out {
-            return true;
-        }
-        k0 = k1;
-    }
-    false
-}
+
+/// One pass over the displacements (x − xr, y − yr) since a build, for both rebuild tests.
+struct Motion {
+    /// Some sub-grain farther than √lim from its reference, or a NaN displacement.
+    moved: bool,
+    /// Every position finite.
+    finite: bool,
+    /// (min dx, max dx, min dy, max dy, min of y − floor): meaningful when `finite`.
+    bounds: [f64; 5],
 }
 
-/// The bounding box of the displacements (x − xr, y − yr) since a build, and the least
-/// height y − floor: (min dx, max dx, min dy, max dy, min above). Only asked once some
-/// sub-grain has moved more than skin/2 and every position is finite.
-fn motion_box(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &[f64]) -> [f64; 5] {
+fn motion(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &[f64], lim: f64) -> Motion {
     let n = x.len();
     assert!(y.len() == n && xr.len() == n && yr.len() == n && floor.len() == n);
     #[cfg(target_arch = "x86_64")]
     if super::simd::avx2() {
         // SAFETY: AVX2 present; all five slices have n elements (asserted).
-        return unsafe { motion_box_avx2(x, y, xr, yr, floor) };
+        return unsafe { motion_avx2(x, y, xr, yr, floor, lim) };
     }
-    motion_box_from(EMPTY_BOX, 0, x, y, xr, yr, floor)
+    motion_from(Motion { moved: false, finite: true, bounds: EMPTY_BOX }, 0, x, y, xr, yr, floor, lim)
 }
 
 /// The box of no displacement at all: every bound at its identity.
 const EMPTY_BOX: [f64; 5] = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY];
 
-/// `b` widened by the sub-grains from `k0` on (the scalar loop, and the AVX2 copy's tail).
+/// `m` extended by the sub-grains from `k0` on (the scalar loop, and the AVX2 copy's tail).
+/// `!(d² <= lim)` is also true for NaN, so a blown-up state counts as moved.
 #[inline(always)]
-fn motion_box_from(mut b: [f64; 5], k0: usize, x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &[f64]) -> [f64; 5] {
+#[allow(clippy::too_many_arguments)]
+fn motion_from(mut m: Motion, k0: usize, x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &[f64], lim: f64) -> Motion {
     for k in k0..x.len() {
         let (dx, dy, ab) = (x[k] - xr[k], y[k] - yr[k], y[k] - floor[k]);
-        b = [b[0].min(dx), b[1].max(dx), b[2].min(dy), b[3].max(dy), b[4].min(ab)];
+        m.moved |= !(dx * dx + dy * dy <= lim);
+        m.finite &= x[k].is_finite() & y[k].is_finite();
+        let b = m.bounds;
+        m.bounds = [b[0].min(dx), b[1].max(dx), b[2].min(dy), b[3].max(dy), b[4].min(ab)];
     }
-    b
+    m
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn motion_box_avx2(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &[f64]) -> [f64; 5] {
+unsafe fn motion_avx2(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &[f64], lim: f64) -> Motion {
     use std::arch::x86_64::*;
     let n = x.len();
     let (inf, ninf) = (_mm256_set1_pd(f64::INFINITY), _mm256_set1_pd(f64::NEG_INFINITY));
+    let (limv, sign) = (_mm256_set1_pd(lim), _mm256_set1_pd(-0.0));
     let (mut x0, mut x1, mut y0, mut y1) = (inf, ninf, inf, ninf);
     let mut ab = _mm256_set1_pd(f64::INFINITY);
+    let (mut moved, mut finite) = (_mm256_setzero_pd(), _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
     let mut k = 0;
     while k + 4 <= n {
         // SAFETY: k + 4 ≤ n = every slice's length.
         unsafe {
-            let dx = _mm256_sub_pd(_mm256_loadu_pd(x.as_ptr().add(k)), _mm256_loadu_pd(xr.as_ptr().add(k)));
+            let xk = _mm256_loadu_pd(x.as_ptr().add(k));
             let yk = _mm256_loadu_pd(y.as_ptr().add(k));
+            let dx = _mm256_sub_pd(xk, _mm256_loadu_pd(xr.as_ptr().add(k)));
             let dy = _mm256_sub_pd(yk, _mm256_loadu_pd(yr.as_ptr().add(k)));
             let a = _mm256_sub_pd(yk, _mm256_loadu_pd(floor.as_ptr().add(k)));
+            let d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+            moved = _mm256_or_pd(moved, _mm256_cmp_pd::<_CMP_NLE_UQ>(d2, limv));
+            let fx = _mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_andnot_pd(sign, xk), inf);
+            let fy = _mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_andnot_pd(sign, yk), inf);
+            finite = _mm256_and_pd(finite, _mm256_and_pd(fx, fy));
             x0 = _mm256_min_pd(x0, dx);
             x1 = _mm256_max_pd(x1, dx);
             y0 = _mm256_min_pd(y0, dy);
@@ -407,7 +404,8 @@ unsafe fn motion_box_avx2(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &
     for l in 0..4 {
         b = [b[0].min(x0[l]), b[1].max(x1[l]), b[2].min(y0[l]), b[3].max(y1[l]), b[4].min(ab[l])];
     }
-    motion_box_from(b, k, x, y, xr, yr, floor)
+    let m = Motion { moved: _mm256_movemask_pd(moved) != 0, finite: _mm256_movemask_pd(finite) == 0xF, bounds: b };
+    motion_from(m, k, x, y, xr, yr, floor, lim)
 }
 
 /// The x shift (−Λ, 0 or +Λ) that makes dx the minimum image, for |dx| < 1.5 Λ (sub-grain

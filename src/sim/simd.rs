@@ -2,11 +2,11 @@
 //!
 //! The release build targets baseline x86-64 (SSE2: two f64 per instruction), so that the
 //! binary runs on any x86-64 machine. The loops that stream over every grain (Verlet's
-//! prediction and correction, monomer gravity and drag, the rebuild test) and the neighbour
-//! build are also compiled with AVX2 (four per instruction) through [`dispatch!`], and that
-//! copy runs where the
-//! processor has it; the pair filter and the rebuild test's bounding box have hand-written
-//! AVX2 copies that ask [`avx2`] the same way. Results are bit-identical either way: the same
+//! prediction and correction, monomer gravity and drag) and the neighbour build are also
+//! compiled with AVX2 (four per instruction) through [`dispatch!`], and that copy runs where
+//! the processor has it; the pair filter and the rebuild test (displacements, their bounding
+//! box and finiteness in one pass) have hand-written AVX2 copies that ask [`avx2`] the same
+//! way. Results are bit-identical either way: the same
 //! IEEE operations in the same order per element (Rust never contracts a multiply and an add
 //! into an FMA), only more elements per instruction; tests compare both paths on whole runs
 //! and on random pair lists.
