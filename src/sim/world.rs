@@ -814,9 +814,13 @@ impl World {
             if EC {
                 let el = law.km * (r - d);
                 let now = Mem { active: true, d, vn: vx * nx + vy * ny, damp: (fx - el * nx, fy - el * ny) };
-                let k = if mem[p].active { None } else { ce::entry(r, &now, dt) };
+                let k = if mem[p].active {
+                    None
+                } else {
+                    active[p / 64] |= 1 << (p % 64);
+                    ce::entry(r, &now, dt)
+                };
                 mem[p] = now;
-                active[p / 64] |= 1 << (p % 64);
                 if let Some((jx, jy)) = k {
                     s.jx[i] += jx;
                     s.jy[i] += jy;
@@ -896,9 +900,14 @@ impl World {
                 fys[j] -= fy;
                 let el = law.km * (r - d);
                 let now = Mem { active: true, d, vn: vx * nx + vy * ny, damp: (fx - el * nx, fy - el * ny) };
-                let k = if mem[p].active { None } else { ce::entry(r, &now, dt) };
+                // A contact that began this step: its bit set (a continuing one has it).
+                let k = if mem[p].active {
+                    None
+                } else {
+                    active[p / 64] |= 1 << (p % 64);
+                    ce::entry(r, &now, dt)
+                };
                 mem[p] = now;
-                active[p / 64] |= 1 << (p % 64);
                 k
             } else {
                 // Listed only because it was in contact: it has just left.
