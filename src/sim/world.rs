@@ -847,7 +847,7 @@ impl World {
     pub fn pair_active_in_sync(&self) -> bool {
         self.pair_active.len() == self.pair_mem.len().div_ceil(64)
             && self.pair_mem.iter().enumerate().all(|(p, m)| (self.pair_active[p / 64] >> (p % 64) & 1 == 1) == m.active)
-            && self.pair_active.last().is_none_or(|&w| self.pair_mem.len() % 64 == 0 || w >> (self.pair_mem.len() % 64) == 0)
+            && self.pair_active.last().is_none_or(|&w| self.pair_mem.len().is_multiple_of(64) || w >> (self.pair_mem.len() % 64) == 0)
     }
 
     /// Pair forces with the contact-event correction (see `sim::contact_events`). Two passes:
