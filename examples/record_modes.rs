@@ -6,20 +6,17 @@
 //!
 //! cargo run --release --example record_modes -- MODE [STEPS]
 
+#[path = "common/overhead.rs"]
+mod common;
+
 use grain_ratchet::observe::Observer;
-use grain_ratchet::observe::drift::Drift;
 use grain_ratchet::record::rerun::RerunSink;
 use grain_ratchet::record::{MemorySink, RecordOptions, Recorder};
-use grain_ratchet::{Scene, World};
 
 fn main() {
     let mode = std::env::args().nth(1).unwrap_or_else(|| "plain".into());
     let steps: u64 = std::env::args().nth(2).map(|s| s.parse().expect("STEPS")).unwrap_or(300_000);
-    let mut s = Scene::load("table1-1-monomers").unwrap();
-    s.run.transient = Some(50_000.0 * s.run.dt);
-    s.run.duration = (50_000 + steps + 1000) as f64 * s.run.dt;
-    let mut w = World::new(&s).unwrap();
-    w.run(50_000).unwrap();
+    let mut w = common::settled(steps);
     let path = std::env::temp_dir().join(format!("record-modes-{}.rrd", std::process::id()));
     let mut events = grain_ratchet::observe::events::Events::new(&w);
     let mut memory = Recorder::new(MemorySink::default(), RecordOptions::default());
@@ -37,20 +34,8 @@ fn main() {
         m => panic!("mode {m}: allowed plain, events, memory, rerun"),
     };
     let mut extra: Vec<&mut dyn Observer> = extra.into_iter().collect();
-    w.track_contacts = extra.iter().any(|o| o.wants_contacts());
     let t = std::time::Instant::now();
-    let mut drift = Drift::new(&w);
-    drift.observe(&w);
-    for o in extra.iter_mut() {
-        o.observe_after(&w, &drift);
-    }
-    for _ in 0..steps {
-        w.step().unwrap();
-        drift.observe(&w);
-        for o in extra.iter_mut() {
-            o.observe_after(&w, &drift);
-        }
-    }
+    common::step_observed(&mut w, steps, &mut extra);
     drop(extra);
     memory.finish().unwrap();
     rerun.finish().unwrap();

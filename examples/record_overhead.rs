@@ -8,11 +8,13 @@
 //!
 //! cargo run --release --example record_overhead [-- STEPS REPEATS]
 
+#[path = "common/overhead.rs"]
+mod common;
+
+use grain_ratchet::World;
 use grain_ratchet::observe::Observer;
-use grain_ratchet::observe::drift::Drift;
 use grain_ratchet::record::rerun::RerunSink;
 use grain_ratchet::record::{RecordOptions, Recorder};
-use grain_ratchet::{Scene, World};
 use std::time::Instant;
 
 /// CPU time of the calling thread so far, in seconds (Linux: `/proc/thread-self/schedstat`,
@@ -40,34 +42,14 @@ impl Clock {
 
 fn run(mut w: World, steps: u64, extra: &mut [&mut dyn Observer]) -> (f64, f64) {
     let t = Clock::start();
-    w.track_contacts = extra.iter().any(|o| o.wants_contacts());
-    // As in `ratchet run`: the drift observer, its window starting now, and the others after
-    // it (the recorder's event detector takes the drift's crossing check).
-    let mut drift = Drift::new(&w);
-    drift.observe(&w);
-    for o in extra.iter_mut() {
-        o.observe_after(&w, &drift);
-    }
-    for _ in 0..steps {
-        w.step().unwrap();
-        drift.observe(&w);
-        for o in extra.iter_mut() {
-            o.observe_after(&w, &drift);
-        }
-    }
+    common::step_observed(&mut w, steps, extra);
     t.stop()
 }
 
 fn main() {
     let args: Vec<u64> = std::env::args().skip(1).map(|a| a.parse().expect("STEPS REPEATS")).collect();
     let (steps, repeats) = (args.first().copied().unwrap_or(100_000), args.get(1).copied().unwrap_or(9));
-    // Settled for 50 000 steps; the measurement window (the drift's) starts there and
-    // outlasts the timed steps.
-    let mut s = Scene::load("table1-1-monomers").unwrap();
-    s.run.transient = Some(50_000.0 * s.run.dt);
-    s.run.duration = 50_000.0 * s.run.dt + (steps as f64 + 1000.0) * s.run.dt;
-    let mut w = World::new(&s).unwrap();
-    w.run(50_000).unwrap();
+    let w = common::settled(steps);
     let path = std::env::temp_dir().join(format!("record-overhead-{}.rrd", std::process::id()));
     let (mut plain, mut rec, mut ev, mut ms) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     // The simulation thread's CPU time of the plain and the recorded loops.
