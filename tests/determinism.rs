@@ -65,12 +65,20 @@ fn avx2_and_baseline_loops_give_the_same_bits() {
 
 /// The pair filter reads the contact memories' active flags from a bit per pair
 /// (`World::pair_active`): at every step, across rebuilds and after a checkpoint restore,
-/// the bits are the memories' flags, on scenes with contacts starting and ending every step.
+/// the bits are the memories' flags, on scenes with contacts starting and ending every step,
+/// through both pair stages (shear at the centres and at the contact point).
 #[test]
 fn the_pair_filter_bits_follow_the_contact_memories() {
-    for name in ["table1-5-mono-di", "table1-3-trimers", "benches/lammps/flat-200-monomers.toml"] {
+    // The last with the shear at the contact point: the other pair stage.
+    for name in ["table1-5-mono-di", "table1-3-trimers", "benches/lammps/flat-200-monomers.toml", "contact:table1-5-mono-di"] {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
-        let scene = Scene::load(if name.ends_with(".toml") { path.to_str().unwrap() } else { name }).unwrap();
+        let mut scene = match name.strip_prefix("contact:") {
+            Some(base) => Scene::load(base).unwrap(),
+            None => Scene::load(if name.ends_with(".toml") { path.to_str().unwrap() } else { name }).unwrap(),
+        };
+        if name.starts_with("contact:") {
+            scene.model.shear_at = grain_ratchet::model::ShearAt::Contact;
+        }
         let mut w = World::new(&scene).unwrap();
         let (builds0, mut active_seen) = (w.neighbors.builds, 0usize);
         for _ in 0..3000 {
