@@ -23,6 +23,7 @@ use super::Observer;
 use crate::sim::World;
 use super::drift::Drift;
 use super::range_filter::RangeFilter;
+use crate::sim::bits;
 use crate::sim::world::TipContact;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -227,7 +228,7 @@ impl Events {
             flight_steps: ((params.min_flight / dt).round() as u64).max(1),
             gap_steps: ((params.strike_gap / dt).round() as u64).max(1),
             crossing_stride: ((0.01 / dt).floor() as u64).max(1),
-            touching: vec![0; ng.div_ceil(64)],
+            touching: vec![0; bits::words(ng)],
             pending: Vec::new(),
             open: Vec::new(),
             fresh_at: Vec::new(),
@@ -565,8 +566,7 @@ impl Observer for Events {
         e.put(&(self.params.min_flight, self.params.strike_gap));
         e.put(&self.list);
         // As one bool per grain (the format of checkpoints before the bits).
-        let bools: Vec<bool> = (0..self.species.len()).map(|g| self.touching[g / 64] >> (g % 64) & 1 == 1).collect();
-        e.put(&bools);
+        e.put(&bits::to_bools(&self.touching, self.species.len()));
         e.put(&self.pending);
         e.put(&self.open);
         e.put(&self.cell);
@@ -580,10 +580,7 @@ impl Observer for Events {
         d.into(&mut self.list)?;
         let mut bools: Vec<bool> = Vec::new();
         d.into(&mut bools)?;
-        self.touching = vec![0; bools.len().div_ceil(64)];
-        for (g, &b) in bools.iter().enumerate() {
-            self.touching[g / 64] |= (b as u64) << (g % 64);
-        }
+        bits::fill_from(&mut self.touching, bools.iter().copied());
         d.into(&mut self.pending)?;
         d.into(&mut self.open)?;
         d.into(&mut self.cell)?;

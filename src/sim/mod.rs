@@ -1,6 +1,7 @@
 //! State and its evolution: the world (struct-of-arrays), neighbour lists, integrators,
 //! initial placement and the seeded generator.
 
+pub mod bits;
 pub mod checkpoint;
 pub mod contact_events;
 pub mod init;

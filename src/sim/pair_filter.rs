@@ -11,10 +11,9 @@
 
 use std::mem::MaybeUninit;
 
-/// Write the indices p of the pairs (i[p], j[p]) with d² < r2 or bit p of `active` (bit
-/// p % 64 of word p / 64) into
-/// `room`, in order; return how many. All slices have the list's length but `x`, `y` and
-/// `active` (a bit per pair).
+/// Write the indices p of the pairs (i[p], j[p]) with d² < r2 or bit p of `active`
+/// (`sim::bits`) into `room`, in order; return how many. All slices have the list's length
+/// but `x`, `y` and `active` (a bit per pair).
 ///
 /// Panics unless every index is below `bound` ≤ the length of `x` and `y` (the caller
 /// passes the neighbour list's bound, so the pairs are not checked one by one), and
@@ -32,7 +31,7 @@ pub(crate) fn contacts_into(
     r2: f64,
 ) -> usize {
     let np = i.len();
-    assert!(j.len() == np && shift.len() == np && active.len() == np.div_ceil(64) && room.len() >= np);
+    assert!(j.len() == np && shift.len() == np && active.len() == super::bits::words(np) && room.len() >= np);
     assert!(bound as usize <= x.len().min(y.len()) && bound <= i32::MAX as u32);
     debug_assert!(i.iter().chain(j).all(|&k| k < bound));
     let l = List { i, j, shift, active, x, y, r2 };
@@ -68,7 +67,7 @@ unsafe fn contacts_scalar(room: &mut [MaybeUninit<u32>], l: &List, p0: usize, m0
         unsafe {
             let rx = x.get_unchecked(a) - x.get_unchecked(b) + shift[p];
             let ry = y.get_unchecked(a) - y.get_unchecked(b);
-            let keep = (rx * rx + ry * ry < r2) | (active[p / 64] >> (p % 64) & 1 == 1);
+            let keep = (rx * rx + ry * ry < r2) | super::bits::get(active, p);
             room.get_unchecked_mut(m).write(p as u32);
             m += keep as usize;
         }
@@ -158,10 +157,8 @@ mod tests {
                 let j: Vec<u32> = i.iter().map(|&a| a + 1 + (rng.uniform() * 29.0) as u32).collect();
                 let shift: Vec<f64> = (0..np).map(|_| if rng.uniform() < 0.2 { -3.0 } else { 0.0 }).collect();
                 let mem: Vec<bool> = (0..np).map(|_| rng.uniform() < 0.3).collect();
-                let mut active = vec![0u64; np.div_ceil(64)];
-                for (p, &a) in mem.iter().enumerate() {
-                    active[p / 64] |= (a as u64) << (p % 64);
-                }
+                let mut active = Vec::new();
+                crate::sim::bits::fill_from(&mut active, mem.iter().copied());
                 let r2 = 1.0;
                 let want: Vec<u32> = (0..np)
                     .filter(|&p| {

@@ -2,6 +2,7 @@
 //! predict → sub-grains → neighbours → pair forces → base forces → body forces → correct.
 
 use super::contact_events::{self as ce, BaseSlot, Mem};
+use super::bits;
 use super::init;
 use super::integrate;
 use super::neighbors::NeighborList;
@@ -143,8 +144,7 @@ struct Remap {
 /// Per-step contact bookkeeping, filled by the base stage only when asked for (events).
 #[derive(Clone, Debug, Default)]
 pub struct BaseTouch {
-    /// Grains touching the base or a tip grain this step, one bit each: grain g is bit g % 64
-    /// of word g / 64 ([`BaseTouch::is_touching`]).
+    /// Grains touching the base or a tip grain this step, one bit each (`sim::bits`).
     pub touching: Vec<u64>,
     /// (grain, sub-grain, tip index, normal speed into the tip, torque about the grain's
     /// centre) for every contact of a sub-grain with a tip grain or tip vertex this step.
@@ -158,13 +158,6 @@ pub struct TipContact {
     pub tip: i64,
     pub speed: f64,
     pub torque: f64,
-}
-
-impl BaseTouch {
-    /// Whether grain g touched the base or a tip grain this step.
-    pub fn is_touching(&self, g: usize) -> bool {
-        self.touching.get(g / 64).is_some_and(|w| w >> (g % 64) & 1 == 1)
-    }
 }
 
 /// The whole simulation state.
@@ -193,8 +186,8 @@ pub struct World {
     /// Shear evaluated and applied at the contact point (`model.shear_at = "contact"`).
     contact_point: bool,
     pub(crate) pair_mem: Vec<Mem>,
-    /// `pair_mem[p].active` as bit p % 64 of word p / 64 (what the pair filter reads: a bit
-    /// per pair instead of a 40-byte memory per pair, every step). Kept equal to the memories
+    /// `pair_mem[p].active` as bit p (`sim::bits`; what the pair filter reads: a bit per pair
+    /// instead of a 40-byte memory per pair, every step). Kept equal to the memories
     /// wherever they change (`sync_pair_active` after a rebuild or a restore).
     pub pair_active: Vec<u64>,
     pub(crate) base_mem: Vec<BaseSlot>,
@@ -786,7 +779,7 @@ impl World {
             if d2 >= r * r {
                 if EC && mem[p].active {
                     mem[p].active = false;
-                    active[p / 64] &= !(1 << (p % 64));
+                    bits::clear(active, p);
                     if let Some((jx, jy)) = ce::exit(r, &mem[p], dt) {
                         s.jx[i] += jx;
                         s.jy[i] += jy;
@@ -817,7 +810,7 @@ impl World {
                 let k = if mem[p].active {
                     None
                 } else {
-                    active[p / 64] |= 1 << (p % 64);
+                    bits::set(active, p);
                     ce::entry(r, &now, dt)
                 };
                 mem[p] = now;
@@ -836,18 +829,15 @@ impl World {
 
     /// Set `pair_active` from `pair_mem` (after the memories were rebuilt or restored).
     pub(crate) fn sync_pair_active(&mut self) {
-        self.pair_active.clear();
-        self.pair_active.resize(self.pair_mem.len().div_ceil(64), 0);
-        for (p, m) in self.pair_mem.iter().enumerate() {
-            self.pair_active[p / 64] |= (m.active as u64) << (p % 64);
-        }
+        bits::fill_from(&mut self.pair_active, self.pair_mem.iter().map(|m| m.active));
     }
 
     /// Whether `pair_active` is `pair_mem`'s active flags (tests).
     pub fn pair_active_in_sync(&self) -> bool {
-        self.pair_active.len() == self.pair_mem.len().div_ceil(64)
-            && self.pair_mem.iter().enumerate().all(|(p, m)| (self.pair_active[p / 64] >> (p % 64) & 1 == 1) == m.active)
-            && self.pair_active.last().is_none_or(|&w| self.pair_mem.len().is_multiple_of(64) || w >> (self.pair_mem.len() % 64) == 0)
+        let n = self.pair_mem.len();
+        self.pair_active.len() == bits::words(n)
+            && self.pair_mem.iter().enumerate().all(|(p, m)| bits::get(&self.pair_active, p) == m.active)
+            && self.pair_active.last().is_none_or(|&w| n.is_multiple_of(64) || w >> (n % 64) == 0)
     }
 
     /// Pair forces with the contact-event correction (see `sim::contact_events`). Two passes:
@@ -863,7 +853,7 @@ impl World {
         let s = &mut self.subs;
         let np = nl.i.len();
         let (pi, pj, shift, mem) = (&nl.i[..np], &nl.j[..np], &nl.shift[..np], &mut self.pair_mem[..np]);
-        let active = &mut self.pair_active[..np.div_ceil(64)];
+        let active = &mut self.pair_active[..bits::words(np)];
         // Every per-sub-grain slice has length n: one check of i and j per pair lets the
         // compiler drop the others.
         let n = s.x.len();
@@ -904,7 +894,7 @@ impl World {
                 let k = if mem[p].active {
                     None
                 } else {
-                    active[p / 64] |= 1 << (p % 64);
+                    bits::set(active, p);
                     ce::entry(r, &now, dt)
                 };
                 mem[p] = now;
@@ -912,7 +902,7 @@ impl World {
             } else {
                 // Listed only because it was in contact: it has just left.
                 mem[p].active = false;
-                active[p / 64] &= !(1 << (p % 64));
+                bits::clear(active, p);
                 ce::exit(r, &mem[p], dt)
             };
             if let Some((jx, jy)) = kick {
@@ -943,7 +933,7 @@ impl World {
         let (ec, dt) = (self.ec, self.dt);
         if track {
             self.touch.touching.clear();
-            self.touch.touching.resize(self.grains.len().div_ceil(64), 0);
+            self.touch.touching.resize(bits::words(self.grains.len()), 0);
             self.touch.tips.clear();
         }
         let mut min_s = f64::INFINITY;
@@ -1066,8 +1056,7 @@ impl World {
                 self.kicked.push(k as u32);
             }
             if track && touched {
-                let g = s.grain[k] as usize;
-                self.touch.touching[g / 64] |= 1 << (g % 64);
+                bits::set(&mut self.touch.touching, s.grain[k] as usize);
             }
         }
         if ec {
