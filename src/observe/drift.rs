@@ -106,10 +106,6 @@ impl Drift {
         &self.cell
     }
 
-    fn unwrapped(world: &World) -> impl Iterator<Item = f64> + '_ {
-        let w = world.width();
-        (0..world.grains.len()).map(move |g| world.grains.x_unwrapped(g, w))
-    }
 }
 
 impl Observer for Drift {
@@ -121,8 +117,8 @@ impl Observer for Drift {
         }
         if step == start {
             self.x0.clear();
-            self.x0.extend(Self::unwrapped(world));
-            self.cell = Self::unwrapped(world).map(|x| world.profile.cell_of(x)).collect();
+            self.x0.extend(world.grains.x_unwrapped_all(world.width()));
+            self.cell = world.grains.x_unwrapped_all(world.width()).map(|x| world.profile.cell_of(x)).collect();
             self.interior = self.cell.iter().map(|&c| world.profile.cell_interior(c)).collect();
             self.fast.clear();
             self.next_block = 1;
@@ -178,7 +174,7 @@ impl Observer for Drift {
         if self.next_block < self.boundaries.len() && step == self.boundaries[self.next_block] {
             let span = (step - self.boundaries[self.next_block - 1]) as f64 * self.dt;
             let mut sum = vec![0.0; self.counts.len()];
-            for (g, x) in Self::unwrapped(world).enumerate() {
+            for (g, x) in world.grains.x_unwrapped_all(world.width()).enumerate() {
                 sum[self.species[g] as usize] += x - self.x0[g];
                 self.x0[g] = x;
             }

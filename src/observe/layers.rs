@@ -308,7 +308,7 @@ impl Layers {
         std::mem::swap(&mut self.prev_layer, &mut self.scratch);
         let w = world.width();
         self.prev_x.clear();
-        self.prev_x.extend((0..world.grains.len()).map(|g| world.grains.x_unwrapped(g, w)));
+        self.prev_x.extend(world.grains.x_unwrapped_all(w));
         self.prev_step = Some(world.step);
     }
 

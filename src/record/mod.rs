@@ -398,9 +398,7 @@ impl<S: Sink> Recorder<S> {
             self.sink.frame(&FrameView::of_world(world, &self.drift_now, &self.drift_mean_now))?;
             self.frames += 1;
         }
-        if self.events.as_ref().is_some_and(|e| e.list.len() > self.events_sent) {
-            self.send_events()?;
-        }
+        self.send_events()?;
         let layers = self.layers.as_ref().unwrap();
         if layers.blocks.len() > self.blocks_sent {
             self.blocks_sent = layers.blocks.len();
@@ -411,16 +409,24 @@ impl<S: Sink> Recorder<S> {
         Ok(())
     }
 
+    /// Hand the sink the events detected since the last call (the test inlined: most steps
+    /// have none).
+    #[inline(always)]
     fn send_events(&mut self) -> Result<()> {
+        if self.events.as_ref().is_some_and(|e| e.list.len() > self.events_sent) {
+            self.send_new_events()
+        } else {
+            Ok(())
+        }
+    }
+
+    fn send_new_events(&mut self) -> Result<()> {
         let list = &self.events.as_ref().unwrap().list;
-        if list.len() > self.events_sent {
-            let (lo, hi) = self.window;
-            let new: Vec<Event> =
-                list[self.events_sent..].iter().filter(|e| (lo..=hi).contains(&e.step)).copied().collect();
-            self.events_sent = list.len();
-            if !new.is_empty() {
-                self.sink.events(&new)?;
-            }
+        let (lo, hi) = self.window;
+        let new: Vec<Event> = list[self.events_sent..].iter().filter(|e| (lo..=hi).contains(&e.step)).copied().collect();
+        self.events_sent = list.len();
+        if !new.is_empty() {
+            self.sink.events(&new)?;
         }
         Ok(())
     }
@@ -432,8 +438,7 @@ impl<S: Sink> Recorder<S> {
         let (drift, drift_mean) = (&mut self.drift_now, &mut self.drift_mean_now);
         drift.clear();
         drift_mean.clear();
-        let g = &world.grains;
-        let x = g.x.iter().zip(&g.image).map(|(&x, &i)| x + i as f64 * w);
+        let x = world.grains.x_unwrapped_all(w);
         if self.prev_x.is_empty() {
             self.prev_x.extend(x);
             self.first_x.clone_from(&self.prev_x);

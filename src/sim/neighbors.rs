@@ -321,7 +321,6 @@ fn build_dispatched(list: &mut NeighborList, x: &[f64], y: &[f64], grain: &[u32]
 }
 }
 
-
 /// One pass over the displacements (x − xr, y − yr) since a build, for both rebuild tests.
 struct Motion {
     /// Some sub-grain farther than √lim from its reference, or a NaN displacement.

@@ -6,10 +6,9 @@
 //! compiled with AVX2 (four per instruction) through [`dispatch!`], and that copy runs where
 //! the processor has it; the pair filter and the rebuild test (displacements, their bounding
 //! box and finiteness in one pass) have hand-written AVX2 copies that ask [`avx2`] the same
-//! way. Results are bit-identical either way: the same
-//! IEEE operations in the same order per element (Rust never contracts a multiply and an add
-//! into an FMA), only more elements per instruction; tests compare both paths on whole runs
-//! and on random pair lists.
+//! way. Results are bit-identical either way: the same IEEE operations in the same order per
+//! element (Rust never contracts a multiply and an add into an FMA), only more elements per
+//! instruction; tests compare both paths on whole runs and on random pair lists.
 
 use std::sync::atomic::{AtomicU8, Ordering};
 

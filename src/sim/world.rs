@@ -62,6 +62,10 @@ impl Grains {
     pub fn x_unwrapped(&self, g: usize, width: f64) -> f64 {
         self.x[g] + self.image[g] as f64 * width
     }
+    /// [`Grains::x_unwrapped`] of every grain in order (no per-grain index checks).
+    pub fn x_unwrapped_all(&self, width: f64) -> impl ExactSizeIterator<Item = f64> + '_ {
+        self.x.iter().zip(&self.image).map(move |(&x, &i)| x + i as f64 * width)
+    }
 }
 
 /// Sub-grains: positions and velocities derived from their grain's pose, forces.
