@@ -137,29 +137,66 @@ fn recorder_frames_follow_stride_and_window() {
         let mut rec = Recorder::new(MemorySink::default(), opts);
         let done = grain_ratchet::run::simulate(&s, &mut [&mut rec], |_, _| {}).unwrap();
         rec.finish().unwrap();
-        assert!(rec.sink.begun && rec.sink.finished);
-        assert_eq!(rec.sink.frame_steps, expect);
-        let last = rec.sink.last.as_ref().unwrap();
+        assert!(rec.sink().begun && rec.sink().finished);
+        assert_eq!(rec.sink().frame_steps, expect);
+        let last = rec.sink().last.as_ref().unwrap();
         assert_eq!(last.subs.len(), 2);
         assert_eq!(last.drift.len(), 1);
         // Events handed to the sink are exactly the detected ones inside the window.
         let (lo, hi) = opts.window.map(|w| w.steps(s.run.dt)).unwrap_or((0, u64::MAX));
         let mut want: Vec<_> = rec.events().unwrap().list.iter().filter(|e| (lo..=hi).contains(&e.step)).copied().collect();
-        let mut got = rec.sink.events.clone();
+        let mut got = rec.sink().events.clone();
         want.sort_by_key(|e| (e.step, e.grain));
         got.sort_by_key(|e| (e.step, e.grain));
         assert_eq!(got, want);
         // A layer update at every block end inside the window.
-        let ends: Vec<u64> = rec.sink.layer_updates.iter().map(|u| u.0).collect();
+        let ends: Vec<u64> = rec.sink().layer_updates.iter().map(|u| u.0).collect();
         let all = [4000, 6000, 8000, 10_000, 12_000];
         assert_eq!(ends, all.iter().copied().filter(|s| (lo..=hi).contains(s)).collect::<Vec<_>>());
         // The running mean of the last frame is the grain's mean velocity since the first frame
         // (the dimer moves far less than a box width in 12 time units: no wrap to undo).
-        let first = rec.sink.first.as_ref().unwrap();
+        let first = rec.sink().first.as_ref().unwrap();
         let v = (last.grains[0].x - first.grains[0].x) / (last.time - first.time);
         assert!((last.drift_mean[0] - v).abs() < 1e-9, "{} vs {v}", last.drift_mean[0]);
         assert!(first.drift.is_empty());
         assert_eq!(done.world.step, 12_000);
+    }
+}
+
+/// The recorder's worker builds frames from what the simulation's thread sent: only the
+/// arrays that changed (monomers' sub-grains are their grains, their angles never change).
+/// Every frame must still be the world's state at its step, and the CSV the worker formatted
+/// the detector's own.
+#[test]
+fn recorded_frames_are_the_world_at_their_steps() {
+    use grain_ratchet::record::Frame;
+    use grain_ratchet::scene::IntegratorKind;
+    for (name, integrator) in [
+        ("table1-1-monomers", IntegratorKind::VerletEc),
+        ("table1-1-monomers", IntegratorKind::Gear5),
+        ("table1-5-mono-di", IntegratorKind::VerletEc),
+        ("single-trimer", IntegratorKind::VerletEc),
+    ] {
+        let mut s = Scene::load(name).unwrap();
+        s.run.integrator = integrator;
+        if integrator == IntegratorKind::Gear5 {
+            s.run.dt = 0.002;
+        }
+        let steps = 3_003u64;
+        s.run.duration = steps as f64 * s.run.dt;
+        s.run.transient = Some(0.3 * s.run.duration);
+        // Frames at every 7th step; the last step is one of them.
+        let mut rec = Recorder::new(MemorySink::default(), RecordOptions { every: 7, window: None });
+        let done = grain_ratchet::run::simulate(&s, &mut [&mut rec], |_, _| {}).unwrap();
+        rec.finish().unwrap();
+        let mut want = Frame::from_world(&done.world);
+        let got = rec.sink().last.clone().unwrap();
+        assert_eq!(got.step, steps, "{name}");
+        (want.drift, want.drift_mean) = (got.drift.clone(), got.drift_mean.clone());
+        assert_eq!(got, want, "{name} {integrator:?}");
+        let ev = rec.events().unwrap();
+        assert!(!ev.list.is_empty(), "{name}: events to format");
+        assert_eq!(rec.events_csv().unwrap(), ev.csv(), "{name}");
     }
 }
 
@@ -281,12 +318,12 @@ fn events_taken_from_the_drift_check_are_the_events_found_alone() {
         }
         assert!(alone.list.len() > 100, "{name}: {} events", alone.list.len());
         assert_eq!(alone.list, after.list, "{name}, transient {transient_steps}");
-        assert_eq!(alone.followed_checks, 0);
+        assert_eq!(alone.followed_checks(), 0);
         if transient_steps % 2 == 0 {
             // Every check from the window's start on: (steps − transient) / 2 of them.
-            assert_eq!(after.followed_checks, (steps - transient_steps) / 2, "{name}");
+            assert_eq!(after.followed_checks(), (steps - transient_steps) / 2, "{name}");
         } else {
-            assert_eq!(after.followed_checks, 0, "drift checks on the other steps");
+            assert_eq!(after.followed_checks(), 0, "drift checks on the other steps");
         }
     }
 }

@@ -87,7 +87,7 @@ fn outcome(w: &World, d: &Drift, o: &Obs) -> String {
         ev.counts(),
         ly.cumulative(),
         ly.number_of_layers(),
-        o.rec.events().map(|e| e.counts()),
+        o.rec.events().expect("the recorder's events, after finish").counts(),
     )
 }
 
@@ -106,22 +106,24 @@ fn straight_vs_resumed(scene: &Scene, cut: u64) {
         let mut ctl = Control { stop: None, checkpoint_every: Some(cut), checkpoint: Some(&mut save) };
         assert_eq!(run_loop(&mut w, &mut d, &mut o.all(), &mut ctl, |_, _| {}).unwrap(), Ended::Finished);
     }
+    o.rec.finish().unwrap();
     let straight = outcome(&w, &d, &o);
     let ck = checkpoint::decode(Path::new("mem"), &bytes.expect("checkpoint at the cut")).unwrap();
     assert_eq!(ck.step, cut);
     let mut o2 = Obs::new();
     let (mut w2, mut d2) = ck.restore(&mut o2.all()).unwrap();
-    assert!(o2.rec.sink.begun, "the resumed recorder begins a new recording");
     run_loop(&mut w2, &mut d2, &mut o2.all(), &mut Control::default(), |_, _| {}).unwrap();
+    o2.rec.finish().unwrap();
+    assert!(o2.rec.sink().begun, "the resumed recorder begins a new recording");
     let resumed = outcome(&w2, &d2, &o2);
     if straight != resumed {
         let diverged = w.part_hashes().diverging(&w2.part_hashes());
         panic!("{}: resumed run differs (parts {diverged:?}):\n{straight}\nvs\n{resumed}", scene.run.integrator.name());
     }
     // The resumed recording holds the frames after the cut, as the straight one does.
-    let after: Vec<u64> = o.rec.sink.frame_steps.iter().copied().filter(|&s| s > cut).collect();
-    assert_eq!(o2.rec.sink.frame_steps, after);
-    assert_eq!(o2.rec.sink.last, o.rec.sink.last);
+    let after: Vec<u64> = o.rec.sink().frame_steps.iter().copied().filter(|&s| s > cut).collect();
+    assert_eq!(o2.rec.sink().frame_steps, after);
+    assert_eq!(o2.rec.sink().last, o.rec.sink().last);
 }
 
 #[test]

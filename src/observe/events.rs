@@ -156,30 +156,22 @@ fn absorb(s: &mut Strike, c: &TipContact, step: u64, dt: f64) {
     s.last = step;
 }
 
-/// The event detector (an [`Observer`]).
-#[derive(Clone, Debug)]
-pub struct Events {
-    pub params: EventParams,
-    /// Every event so far, in the order detected (launches appear `min_flight` after their
-    /// time, strikes when they end: sort by step for a time-ordered list, as [`Events::csv`]
-    /// does).
-    pub list: Vec<Event>,
-    species: Vec<u8>,
-    species_n: Vec<usize>,
-    first_sub: Vec<u32>,
-    teeth: i64,
-    dt: f64,
-    flight_steps: u64,
-    gap_steps: u64,
+/// A change of a grain's base contact at a step: (grain, touching now, vx, vy at the step).
+pub type TouchChange = (u32, bool, f64, f64);
+/// A grain's move to another cell at a crossing check: (grain, old cell, new cell).
+pub type CellMove = (u32, i64, i64);
+
+/// The half of the detector that reads the world's arrays at every step: which grains
+/// changed their base contact (with their velocity then) and which changed cell. What it
+/// finds is all the other half ([`Events::apply`]) needs, so a recorder can run that half on
+/// another thread from a log of these.
+#[derive(Clone, Debug, Default)]
+pub struct EventFeed {
     crossing_stride: u64,
+    /// No crossing check before this step (derived, not saved: a division per step saved).
+    next_check: u64,
     /// Grains touching at the last step, as `BaseTouch::touching` (one bit each).
     touching: Vec<u64>,
-    /// Grains off the base since a step of contact, with their velocity at the first step
-    /// off, while a launch is being confirmed: (grain, last step of contact, vx, vy).
-    pending: Vec<(u32, u64, f64, f64)>,
-    open: Vec<Strike>,
-    /// Scratch: strikes begun this step, with their places in `open`.
-    fresh_at: Vec<(usize, Strike)>,
     cell: Vec<i64>,
     /// The x range [lo, hi) of each grain's cell (a little narrower, so that no rounding
     /// hides a crossing).
@@ -195,7 +187,34 @@ pub struct Events {
     following: bool,
     consumed: u64,
     /// Crossing checks taken from the drift observer so far (diagnostics, tests).
-    pub followed_checks: u64,
+    followed_checks: u64,
+}
+
+/// The event detector (an [`Observer`]).
+#[derive(Clone, Debug)]
+pub struct Events {
+    pub params: EventParams,
+    /// Every event so far, in the order detected (launches appear `min_flight` after their
+    /// time, strikes when they end: sort by step for a time-ordered list, as [`Events::csv`]
+    /// does).
+    pub list: Vec<Event>,
+    species: Vec<u8>,
+    species_n: Vec<usize>,
+    first_sub: Vec<u32>,
+    teeth: i64,
+    dt: f64,
+    flight_steps: u64,
+    gap_steps: u64,
+    /// Grains off the base since a step of contact, with their velocity at the first step
+    /// off, while a launch is being confirmed: (grain, last step of contact, vx, vy).
+    pending: Vec<(u32, u64, f64, f64)>,
+    open: Vec<Strike>,
+    /// Scratch: strikes begun this step, with their places in `open`.
+    fresh_at: Vec<(usize, Strike)>,
+    feed: EventFeed,
+    /// Scratch: what the feed found this step.
+    changes: Vec<TouchChange>,
+    moves: Vec<CellMove>,
 }
 
 /// The x range of the cell containing x, shrunk by 1e-9 on both sides (a grain found outside
@@ -216,7 +235,6 @@ impl Events {
 
     pub fn with_params(world: &World, params: EventParams) -> Self {
         let dt = world.dt;
-        let ng = world.grains.len();
         Events {
             params,
             list: Vec::new(),
@@ -227,20 +245,28 @@ impl Events {
             dt,
             flight_steps: ((params.min_flight / dt).round() as u64).max(1),
             gap_steps: ((params.strike_gap / dt).round() as u64).max(1),
-            crossing_stride: ((0.01 / dt).floor() as u64).max(1),
-            touching: vec![0; bits::words(ng)],
             pending: Vec::new(),
             open: Vec::new(),
             fresh_at: Vec::new(),
-            cell: Vec::new(),
-            bounds: Vec::new(),
-            fast: RangeFilter::default(),
-            flagged: Vec::new(),
-            following: false,
-            consumed: 0,
-            followed_checks: 0,
-            started: false,
+            feed: EventFeed::new(world),
+            changes: Vec::new(),
+            moves: Vec::new(),
         }
+    }
+
+    /// Crossing checks taken from the drift observer so far (diagnostics, tests).
+    pub fn followed_checks(&self) -> u64 {
+        self.feed.followed_checks
+    }
+
+    /// Take the feed out (a recorder keeps it on the simulation's thread and gives the rest
+    /// to its worker); [`Events::put_feed`] puts it back.
+    pub(crate) fn take_feed(&mut self) -> EventFeed {
+        std::mem::take(&mut self.feed)
+    }
+
+    pub(crate) fn put_feed(&mut self, feed: EventFeed) {
+        self.feed = feed;
     }
 
     fn push(&mut self, step: u64, grain: u32, kind: EventKind) {
@@ -305,6 +331,11 @@ impl Events {
         c
     }
 
+    /// Events per species' n (the CSV's n column).
+    pub fn species_n(&self) -> &[usize] {
+        &self.species_n
+    }
+
     /// The events as CSV, sorted by step (stable: same-step events keep detection order).
     pub fn csv(&self) -> String {
         events_csv(&self.list, &self.species_n)
@@ -317,34 +348,89 @@ impl Events {
 pub fn events_csv(events: &[Event], species_n: &[usize]) -> String {
     let mut sorted: Vec<&Event> = events.iter().collect();
     sorted.sort_by_key(|e| e.step);
-    let mut out = String::from(
-        "kind,step,time,time_s,grain,species,n,sub,tip,speed,torque,angular_impulse,vx,vy\n",
-    );
+    let mut out = String::from(EVENTS_CSV_HEADER);
     for e in sorted {
-        let n = species_n.get(e.species as usize).copied().unwrap_or(0);
-        let _ = write!(
-            out,
-            "{},{},{},{:.6e},{},{},{}",
-            e.kind_name(),
-            e.step,
-            e.time,
-            crate::units::to_seconds(e.time),
-            e.grain,
-            e.species,
-            n
-        );
-        let _ = match e.kind {
-            EventKind::Launch { vx, vy } => writeln!(out, ",,,,,,{vx:.6e},{vy:.6e}"),
-            EventKind::TipStrike { sub, tip, speed, torque, angular_impulse } => {
-                writeln!(out, ",{sub},{tip},{speed:.6e},{torque:.6e},{angular_impulse:.6e},,")
-            }
-            EventKind::Crossing { tip, .. } => writeln!(out, ",,{tip},,,,,"),
-        };
+        write_csv_row(&mut out, e, species_n);
     }
     out
 }
 
-impl Events {
+/// The header line of [`events_csv`].
+pub const EVENTS_CSV_HEADER: &str = "kind,step,time,time_s,grain,species,n,sub,tip,speed,torque,angular_impulse,vx,vy\n";
+
+/// One row of [`events_csv`] (with its newline) appended to `out`.
+pub fn write_csv_row(out: &mut String, e: &Event, species_n: &[usize]) {
+    let n = species_n.get(e.species as usize).copied().unwrap_or(0);
+    let _ = write!(
+        out,
+        "{},{},{},{:.6e},{},{},{}",
+        e.kind_name(),
+        e.step,
+        e.time,
+        crate::units::to_seconds(e.time),
+        e.grain,
+        e.species,
+        n
+    );
+    let _ = match e.kind {
+        EventKind::Launch { vx, vy } => writeln!(out, ",,,,,,{vx:.6e},{vy:.6e}"),
+        EventKind::TipStrike { sub, tip, speed, torque, angular_impulse } => {
+            writeln!(out, ",{sub},{tip},{speed:.6e},{torque:.6e},{angular_impulse:.6e},,")
+        }
+        EventKind::Crossing { tip, .. } => writeln!(out, ",,{tip},,,,,"),
+    };
+}
+
+/// [`events_csv`] built as the events come: rows formatted in detection order, put in step
+/// order (stable) when the text is asked for.
+#[derive(Clone, Debug, Default)]
+pub struct CsvRows {
+    text: String,
+    /// (step, start of the row in `text`) of every row, in detection order.
+    rows: Vec<(u64, usize)>,
+}
+
+impl CsvRows {
+    /// Format the events of `list` not formatted yet.
+    pub fn extend(&mut self, list: &[Event], species_n: &[usize]) {
+        for e in &list[self.rows.len().min(list.len())..] {
+            self.rows.push((e.step, self.text.len()));
+            write_csv_row(&mut self.text, e, species_n);
+        }
+    }
+
+    /// Rows formatted so far.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// The CSV of the rows so far: what [`events_csv`] gives for the same list.
+    pub fn csv(&self) -> String {
+        let mut order: Vec<usize> = (0..self.rows.len()).collect();
+        order.sort_by_key(|&i| self.rows[i].0);
+        let mut out = String::with_capacity(EVENTS_CSV_HEADER.len() + self.text.len());
+        out.push_str(EVENTS_CSV_HEADER);
+        for i in order {
+            let end = self.rows.get(i + 1).map_or(self.text.len(), |r| r.1);
+            out.push_str(&self.text[self.rows[i].1..end]);
+        }
+        out
+    }
+}
+
+impl EventFeed {
+    pub fn new(world: &World) -> Self {
+        EventFeed {
+            crossing_stride: ((0.01 / world.dt).floor() as u64).max(1),
+            touching: vec![0; bits::words(world.grains.len())],
+            ..Default::default()
+        }
+    }
+
     /// Refresh the crossing pre-filter of grain g from its `bounds` and current image.
     fn set_fast(&mut self, world: &World, g: usize) {
         self.fast.set(g, self.bounds[g], world.grains.image[g], world.width());
@@ -357,8 +443,9 @@ impl Events {
         }
     }
 
-    /// One step of detection; `drift` is the run's drift observer, which has seen this step.
-    fn observe_with(&mut self, world: &World, drift: Option<&Drift>) {
+    /// What changed at this step (appended to `changes` and `moves`, in the order found);
+    /// `drift` is the run's drift observer, which has seen this step.
+    pub fn gather(&mut self, world: &World, drift: Option<&Drift>, changes: &mut Vec<TouchChange>, moves: &mut Vec<CellMove>) {
         let step = world.step;
         let w = world.width();
         if !self.started {
@@ -371,7 +458,7 @@ impl Events {
                 .collect();
             self.set_all_fast(world);
         }
-        // Launches: only grains whose contact state changed, and the few pending ones.
+        // Launches: only grains whose contact state changed.
         let touch = &world.touch.touching;
         if touch.len() == self.touching.len() {
             for (k, (&now, was)) in touch.iter().zip(self.touching.iter_mut()).enumerate() {
@@ -381,12 +468,108 @@ impl Events {
                     let bit = changed.trailing_zeros() as usize;
                     changed &= changed - 1;
                     let g = 64 * k + bit;
-                    if now >> bit & 1 == 1 {
-                        self.pending.retain(|p| p.0 != g as u32);
-                    } else {
-                        self.pending.push((g as u32, step - 1, world.grains.vx[g], world.grains.vy[g]));
-                    }
+                    changes.push((g as u32, now >> bit & 1 == 1, world.grains.vx[g], world.grains.vy[g]));
                 }
+            }
+        }
+        // Crossings: a grain still inside its cell's x range has crossed nothing.
+        // The drift observer's check of this very step is taken when it is in step with ours.
+        let check = step >= self.next_check && {
+            let stride = self.crossing_stride;
+            self.next_check = step - step % stride + stride;
+            step.is_multiple_of(stride)
+        };
+        if check && !drift.is_some_and(|d| self.follow(world, d, moves)) {
+            self.following = false;
+            if !self.fast.covers(self.bounds.len()) {
+                self.set_all_fast(world);
+            }
+            // Only the grains the pre-filter flags: any other is inside its cell's range at
+            // the image the range was set for (the exact test would do nothing for it).
+            let mut flagged = std::mem::take(&mut self.flagged);
+            self.fast.flagged_into(&world.grains.x, &world.grains.image, &mut flagged);
+            for &g in &flagged {
+                let g = g as usize;
+                let x = world.grains.x_unwrapped(g, w);
+                let (lo, hi) = self.bounds[g];
+                if x >= lo && x < hi {
+                    if world.grains.image[g] != self.fast.image(g) {
+                        self.set_fast(world, g);
+                    }
+                    continue;
+                }
+                let c = world.profile.cell_of(x);
+                let old = self.cell[g];
+                self.bounds[g] = cell_range(&world.profile, x);
+                self.set_fast(world, g);
+                if c != old {
+                    moves.push((g as u32, old, c));
+                    self.cell[g] = c;
+                }
+            }
+            self.flagged = flagged;
+        }
+    }
+
+    /// Take this step's crossings from the drift observer's check of the same step, if it
+    /// checked at this step, at our stride, and its cells before the check were ours (it
+    /// checks the same cells, so both see the same changes; ours are kept in step with its
+    /// every check from then on). Returns false, having changed nothing, otherwise.
+    fn follow(&mut self, world: &World, d: &Drift, moves: &mut Vec<CellMove>) -> bool {
+        let step = world.step;
+        let n = self.cell.len();
+        if d.checked_at != Some(step) || d.stride() != self.crossing_stride || d.cells().len() != n || !self.started {
+            return false;
+        }
+        if !(self.following && d.checks == self.consumed + 1) {
+            // In step only if the drift's cells before this check (its changes undone) are ours.
+            let mut moves = d.moves.iter().peekable();
+            for (g, (&now, &ours)) in d.cells().iter().zip(&self.cell).enumerate() {
+                let before = moves.next_if(|m| m.0 as usize == g).map_or(now, |m| m.1);
+                if before != ours {
+                    return false;
+                }
+            }
+        }
+        let w = world.width();
+        for &(g, old, c) in &d.moves {
+            let g = g as usize;
+            debug_assert_eq!(self.cell[g], old);
+            // Our pre-filter's range follows, as our own check would have set it.
+            self.bounds[g] = cell_range(&world.profile, world.grains.x_unwrapped(g, w));
+            if self.fast.covers(n) {
+                self.set_fast(world, g);
+            }
+            moves.push((g as u32, old, c));
+            self.cell[g] = c;
+        }
+        self.following = true;
+        self.consumed = d.checks;
+        self.followed_checks += 1;
+        true
+    }
+}
+
+impl Events {
+    /// One step of detection; `drift` is the run's drift observer, which has seen this step.
+    fn observe_with(&mut self, world: &World, drift: Option<&Drift>) {
+        let (mut changes, mut moves) = (std::mem::take(&mut self.changes), std::mem::take(&mut self.moves));
+        changes.clear();
+        moves.clear();
+        self.feed.gather(world, drift, &mut changes, &mut moves);
+        self.apply(world.step, &changes, &world.touch.tips, &moves);
+        (self.changes, self.moves) = (changes, moves);
+    }
+
+    /// The events of one step from what the feed found at it ([`EventFeed::gather`]) and the
+    /// step's tip contacts (`BaseTouch::tips`). Steps must come in order, every one of them.
+    pub(crate) fn apply(&mut self, step: u64, changes: &[TouchChange], tips: &[TipContact], moves: &[CellMove]) {
+        // Launches: a grain back on the base is no longer pending; one that left it is.
+        for &(g, now, vx, vy) in changes {
+            if now {
+                self.pending.retain(|p| p.0 != g);
+            } else {
+                self.pending.push((g, step - 1, vx, vy));
             }
         }
         if !self.pending.is_empty() {
@@ -406,7 +589,6 @@ impl Events {
         // `open` is kept sorted by (sub-grain, tip). The base stage lists contacts by
         // sub-grain (and a sub-grain is near one tip at a time), so this step's contacts come
         // sorted too: merge the two lists; otherwise look each contact up.
-        let tips = &world.touch.tips;
         let dt = self.dt;
         if tips.windows(2).all(|p| (p[0].sub, p[0].tip) <= (p[1].sub, p[1].tip)) {
             // In place: a contact continues the open strike of its pair (most do: a contact
@@ -461,91 +643,20 @@ impl Events {
                 }
             }
         }
-        // Crossings: a grain still inside its cell's x range has crossed nothing.
-        // The drift observer's check of this very step is taken when it is in step with ours.
-        if step.is_multiple_of(self.crossing_stride) && !drift.is_some_and(|d| self.follow(world, d)) {
-            self.following = false;
-            if !self.fast.covers(self.bounds.len()) {
-                self.set_all_fast(world);
-            }
-            // Only the grains the pre-filter flags: any other is inside its cell's range at
-            // the image the range was set for (the exact test would do nothing for it).
-            let mut flagged = std::mem::take(&mut self.flagged);
-            self.fast.flagged_into(&world.grains.x, &world.grains.image, &mut flagged);
-            let teeth = self.teeth.max(1);
-            for &g in &flagged {
-                let g = g as usize;
-                let x = world.grains.x_unwrapped(g, w);
-                let (lo, hi) = self.bounds[g];
-                if x >= lo && x < hi {
-                    if world.grains.image[g] != self.fast.image(g) {
-                        self.set_fast(world, g);
-                    }
-                    continue;
-                }
-                let c = world.profile.cell_of(x);
-                let old = self.cell[g];
-                self.bounds[g] = cell_range(&world.profile, x);
-                self.set_fast(world, g);
-                if c != old {
-                    self.crossed(step, g, old, c, teeth);
-                }
-            }
-            self.flagged = flagged;
-        }
-    }
-
-    /// Grain g went from cell `old` to cell `c` (≠ old) at `step`: one crossing per tip.
-    fn crossed(&mut self, step: u64, g: usize, old: i64, c: i64, teeth: i64) {
-        // Cell k lies between tip k and tip k + 1 (in increasing x).
-        if c > old {
-            for t in old + 1..=c {
-                self.push(step, g as u32, EventKind::Crossing { right: true, tip: t.rem_euclid(teeth) });
-            }
-        } else {
-            for t in (c + 1..=old).rev() {
-                self.push(step, g as u32, EventKind::Crossing { right: false, tip: t.rem_euclid(teeth) });
-            }
-        }
-        self.cell[g] = c;
-    }
-
-    /// Take this step's crossings from the drift observer's check of the same step, if it
-    /// checked at this step, at our stride, and its cells before the check were ours (it
-    /// checks the same cells, so both see the same changes; ours are kept in step with its
-    /// every check from then on). Returns false, having changed nothing, otherwise.
-    fn follow(&mut self, world: &World, d: &Drift) -> bool {
-        let step = world.step;
-        let n = self.cell.len();
-        if d.checked_at != Some(step) || d.stride() != self.crossing_stride || d.cells().len() != n || !self.started {
-            return false;
-        }
-        if !(self.following && d.checks == self.consumed + 1) {
-            // In step only if the drift's cells before this check (its changes undone) are ours.
-            let mut moves = d.moves.iter().peekable();
-            for (g, (&now, &ours)) in d.cells().iter().zip(&self.cell).enumerate() {
-                let before = moves.next_if(|m| m.0 as usize == g).map_or(now, |m| m.1);
-                if before != ours {
-                    return false;
-                }
-            }
-        }
+        // Crossings: one event per tip passed, in the order the cells changed.
         let teeth = self.teeth.max(1);
-        let w = world.width();
-        for &(g, old, c) in &d.moves {
-            let g = g as usize;
-            debug_assert_eq!(self.cell[g], old);
-            // Our pre-filter's range follows, as our own check would have set it.
-            self.bounds[g] = cell_range(&world.profile, world.grains.x_unwrapped(g, w));
-            if self.fast.covers(n) {
-                self.set_fast(world, g);
+        for &(g, old, c) in moves {
+            // Cell k lies between tip k and tip k + 1 (in increasing x).
+            if c > old {
+                for t in old + 1..=c {
+                    self.push(step, g, EventKind::Crossing { right: true, tip: t.rem_euclid(teeth) });
+                }
+            } else {
+                for t in (c + 1..=old).rev() {
+                    self.push(step, g, EventKind::Crossing { right: false, tip: t.rem_euclid(teeth) });
+                }
             }
-            self.crossed(step, g, old, c, teeth);
         }
-        self.following = true;
-        self.consumed = d.checks;
-        self.followed_checks += 1;
-        true
     }
 }
 
@@ -566,12 +677,12 @@ impl Observer for Events {
         e.put(&(self.params.min_flight, self.params.strike_gap));
         e.put(&self.list);
         // As one bool per grain (the format of checkpoints before the bits).
-        e.put(&bits::to_bools(&self.touching, self.species.len()));
+        e.put(&bits::to_bools(&self.feed.touching, self.species.len()));
         e.put(&self.pending);
         e.put(&self.open);
-        e.put(&self.cell);
-        e.put(&self.bounds);
-        e.put(&self.started);
+        e.put(&self.feed.cell);
+        e.put(&self.feed.bounds);
+        e.put(&self.feed.started);
     }
 
     fn load_state(&mut self, world: &World, d: &mut crate::persist::Dec) -> crate::persist::DecResult<()> {
@@ -580,23 +691,23 @@ impl Observer for Events {
         d.into(&mut self.list)?;
         let mut bools: Vec<bool> = Vec::new();
         d.into(&mut bools)?;
-        bits::fill_from(&mut self.touching, bools.iter().copied());
+        bits::fill_from(&mut self.feed.touching, bools.iter().copied());
         d.into(&mut self.pending)?;
         d.into(&mut self.open)?;
-        d.into(&mut self.cell)?;
-        d.into(&mut self.bounds)?;
-        d.into(&mut self.started)?;
+        d.into(&mut self.feed.cell)?;
+        d.into(&mut self.feed.bounds)?;
+        d.into(&mut self.feed.started)?;
         let (ng, nsub) = (world.grains.len(), world.subs.len());
         let bad = bools.len() != ng
-            || (self.started && (self.cell.len() != ng || self.bounds.len() != ng))
+            || (self.feed.started && (self.feed.cell.len() != ng || self.feed.bounds.len() != ng))
             || self.pending.iter().any(|p| p.0 as usize >= ng)
             || self.open.iter().any(|s| s.grain as usize >= ng || s.sub as usize >= nsub)
             || self.list.iter().any(|e| e.grain as usize >= ng || e.species as usize >= self.species_n.len());
         if bad {
             return Err("event state of another scene".into());
         }
-        if self.started {
-            self.set_all_fast(world);
+        if self.feed.started {
+            self.feed.set_all_fast(world);
         }
         Ok(())
     }

@@ -70,16 +70,59 @@ pub struct LayerScratch {
 /// ends of the order where the window wraps), so a grain costs the grains in its window, not
 /// a search.
 pub fn layer_indices_with(world: &World, out: &mut Vec<u32>, scratch: &mut LayerScratch) {
-    let g = &world.grains;
-    let n = g.len();
-    let w = world.width();
-    let r_g = world.model.r_g;
-    let base_y = world.drive_now().y;
+    let at = LayerInput::of_world(world);
+    layer_indices_at(&LayerGeometry::of_world(world), &at, out, scratch);
+}
+
+/// What does not change between layer samples: the box, the profile, the grains' lengths.
+#[derive(Clone, Debug)]
+pub struct LayerGeometry {
+    width: f64,
+    r_g: f64,
+    profile: crate::model::base::Profile,
+    /// Sub-grains per grain.
+    n: Vec<u8>,
+}
+
+impl LayerGeometry {
+    pub fn of_world(world: &World) -> Self {
+        LayerGeometry { width: world.width(), r_g: world.model.r_g, profile: world.profile.clone(), n: world.grains.n.clone() }
+    }
+}
+
+/// What a layer sample reads of the world at one step: the grains' centres of mass, their
+/// periodic images and the base's displacement.
+#[derive(Clone, Copy, Debug)]
+pub struct LayerInput<'a> {
+    pub step: u64,
+    pub x: &'a [f64],
+    pub y: &'a [f64],
+    pub image: &'a [i64],
+    pub base_y: f64,
+}
+
+impl<'a> LayerInput<'a> {
+    pub fn of_world(world: &'a World) -> Self {
+        let g = &world.grains;
+        LayerInput { step: world.step, x: &g.x, y: &g.y, image: &g.image, base_y: world.drive_now().y }
+    }
+
+    fn x_unwrapped(&self, k: usize, w: f64) -> f64 {
+        self.x[k] + self.image[k] as f64 * w
+    }
+}
+
+/// [`layer_indices_with`] of a sample taken out of the world.
+pub fn layer_indices_at(geo: &LayerGeometry, at: &LayerInput, out: &mut Vec<u32>, scratch: &mut LayerScratch) {
+    let n = at.x.len();
+    let w = geo.width;
+    let r_g = geo.r_g;
+    let base_y = at.base_y;
     // Centres between two re-wraps of the box can be a little outside [0, Λ): the rule is
     // periodic, so take them into it first.
     let wx = &mut scratch.wx;
     wx.clear();
-    wx.extend(g.x.iter().map(|&x| {
+    wx.extend(at.x.iter().map(|&x| {
         if (0.0..w).contains(&x) {
             return x;
         }
@@ -92,14 +135,14 @@ pub fn layer_indices_with(world: &World, out: &mut Vec<u32>, scratch: &mut Layer
     xs.clear();
     xs.extend(order.iter().map(|&k| wx[k as usize]));
     ys.clear();
-    ys.extend(order.iter().map(|&k| g.y[k as usize]));
+    ys.extend(order.iter().map(|&k| at.y[k as usize]));
     out.clear();
     out.resize(n, 1);
     for p in 0..n {
         let i = order[p] as usize;
         let (xi, yi) = (xs[p], ys[p]);
-        let half = 0.5 * g.n[i] as f64 * r_g;
-        let floor = world.profile.surface(xi) + base_y;
+        let half = 0.5 * geo.n[i] as f64 * r_g;
+        let floor = geo.profile.surface(xi) + base_y;
         let below = |y: f64| (y < yi && y >= floor) as u32;
         let (lo, hi) = (xi - half, xi + half);
         let mut count = 0u32;
@@ -226,6 +269,7 @@ pub struct Layers {
     occupied: Vec<u64>,
     intervals: u64,
     scratch: Vec<u32>,
+    geometry: LayerGeometry,
     /// The sort order and x of the last sample (scratch, not saved).
     sort_scratch: LayerScratch,
     seen: Vec<bool>,
@@ -258,6 +302,7 @@ impl Layers {
             intervals: 0,
             scratch: Vec::new(),
             sort_scratch: LayerScratch::default(),
+            geometry: LayerGeometry::of_world(world),
             seen: Vec::new(),
             next_due: 0,
         }
@@ -303,18 +348,18 @@ impl Layers {
         finish_block(&acc, s0, s1)
     }
 
-    fn sample(&mut self, world: &World) {
-        layer_indices_with(world, &mut self.scratch, &mut self.sort_scratch);
+    fn sample(&mut self, at: &LayerInput) {
+        layer_indices_at(&self.geometry, at, &mut self.scratch, &mut self.sort_scratch);
         std::mem::swap(&mut self.prev_layer, &mut self.scratch);
-        let w = world.width();
+        let w = self.geometry.width;
         self.prev_x.clear();
-        self.prev_x.extend(world.grains.x_unwrapped_all(w));
-        self.prev_step = Some(world.step);
+        self.prev_x.extend((0..at.x.len()).map(|k| at.x_unwrapped(k, w)));
+        self.prev_step = Some(at.step);
     }
 
-    fn close_interval(&mut self, world: &World, prev: u64) {
-        let span = (world.step - prev) as f64 * self.dt;
-        let w = world.width();
+    fn close_interval(&mut self, at: &LayerInput, prev: u64) {
+        let span = (at.step - prev) as f64 * self.dt;
+        let w = self.geometry.width;
         // Every species' sums reach the highest layer of the interval (a species that never
         // reached it reads as no sample there, as a shorter list would).
         let top = self.prev_layer.iter().copied().max().unwrap_or(0) as usize;
@@ -327,10 +372,9 @@ impl Layers {
                 self.acc.n[sp].resize(top, 0);
             }
         }
-        let g = &world.grains;
-        for k in 0..g.len() {
+        for k in 0..at.x.len() {
             let layer = self.prev_layer[k] as usize - 1;
-            let v = (g.x_unwrapped(k, w) - self.prev_x[k]) / span;
+            let v = (at.x_unwrapped(k, w) - self.prev_x[k]) / span;
             let sp = self.species[k] as usize;
             self.acc.v[sp][layer] += v;
             self.acc.m[sp][layer] += self.mass[k];
@@ -349,8 +393,8 @@ impl Layers {
     }
 
     /// A step at or past `next_due`: sample, close an interval, end a block as the step asks.
-    fn observe_due(&mut self, world: &World) {
-        let step = world.step;
+    fn observe_due(&mut self, at: &LayerInput) {
+        let step = at.step;
         let (start, end) = (self.boundaries[0], *self.boundaries.last().unwrap());
         if step < start || step > end {
             return;
@@ -362,7 +406,7 @@ impl Layers {
         if let Some(prev) = self.prev_step
             && prev < step
         {
-            self.close_interval(world, prev);
+            self.close_interval(at, prev);
         }
         if at_boundary {
             let s0 = self.boundaries[self.next_block - 1];
@@ -371,10 +415,39 @@ impl Layers {
             self.next_block += 1;
         }
         if step < end {
-            self.sample(world);
+            self.sample(at);
         } else {
             self.prev_step = None;
         }
+    }
+
+    /// [`Observer::observe`] of a sample taken out of the world (every step of the run must
+    /// come, in order, or at least every step [`Layers::is_due`] names).
+    pub fn observe_at(&mut self, at: &LayerInput) {
+        if at.step < self.next_due {
+            return;
+        }
+        self.observe_due(at);
+        self.next_due = self.due_after(at.step);
+    }
+
+    /// The first step after `step` that [`Layers::is_due`] names (u64::MAX if none).
+    pub fn next_due_from(&self, step: u64) -> u64 {
+        let (start, end) = (self.boundaries[0], *self.boundaries.last().unwrap());
+        if step < start {
+            return start;
+        }
+        let sample = start + ((step - start) / self.every + 1) * self.every;
+        let boundary = self.boundaries.iter().copied().find(|&b| b > step).unwrap_or(u64::MAX);
+        let due = sample.min(boundary);
+        if due > end { u64::MAX } else { due }
+    }
+
+    /// Whether a sample at `step` does anything (a step of the schedule in the measurement
+    /// window): a recorder sends the positions of exactly these steps to its worker.
+    pub fn is_due(&self, step: u64) -> bool {
+        let (start, end) = (self.boundaries[0], *self.boundaries.last().unwrap());
+        step >= start && step <= end && ((step - start).is_multiple_of(self.every) || self.boundaries.binary_search(&step).is_ok())
     }
 
     /// The first step after `step` at which [`Observer::observe`] has something to do: a
@@ -426,12 +499,9 @@ pub fn number_of_layers(occupancy: &[f64], filled: f64) -> f64 {
 
 impl Observer for Layers {
     fn observe(&mut self, world: &World) {
-        let step = world.step;
-        if step < self.next_due {
-            return;
+        if world.step >= self.next_due {
+            self.observe_at(&LayerInput::of_world(world));
         }
-        self.observe_due(world);
-        self.next_due = self.due_after(step);
     }
 
     fn save_state(&self, e: &mut crate::persist::Enc) {

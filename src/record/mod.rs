@@ -16,8 +16,9 @@ pub mod rrd;
 use crate::error::{Error, Result};
 use crate::model::grain::species_name;
 use crate::observe::Observer;
-use crate::observe::events::{Event, Events};
-use crate::observe::layers::{LayerBlock, Layers};
+use crate::observe::events::{CellMove, CsvRows, Event, EventFeed, Events, TouchChange};
+use crate::observe::layers::{LayerBlock, LayerInput, Layers};
+use crate::sim::world::TipContact;
 use crate::sim::World;
 use glam::DVec2;
 
@@ -310,12 +311,97 @@ impl Sink for MemorySink {
     }
 }
 
-/// The recording observer.
-pub struct Recorder<S: Sink> {
-    pub sink: S,
-    pub opts: RecordOptions,
-    events: Option<Events>,
-    layers: Option<Layers>,
+/// What the simulation's thread logs of one step for the recorder's worker: where the step's
+/// entries end in the batch's lists, and whether it carries a frame or a layer sample.
+#[derive(Clone, Copy, Debug)]
+struct StepMark {
+    step: u64,
+    changes: u32,
+    tips: u32,
+    moves: u32,
+    frame: bool,
+    sample: bool,
+}
+
+/// The world's arrays at a frame step (owned copies: the worker reads them later).
+#[derive(Clone, Debug, Default)]
+struct FrameSnap {
+    step: u64,
+    time: f64,
+    /// The sub-grain centres are the grain centres (monomers: then `sub_x`, `sub_y` are not
+    /// filled), and the angles those of the last frame that copied them (`theta` not filled).
+    subs_are_grains: bool,
+    same_theta: bool,
+    base_y: f64,
+    sub_x: Vec<f64>,
+    sub_y: Vec<f64>,
+    grain_x: Vec<f64>,
+    grain_y: Vec<f64>,
+    theta: Vec<f64>,
+    image: Vec<i64>,
+}
+
+/// The grains' centres at a layer-sample step.
+#[derive(Clone, Debug, Default)]
+struct SampleSnap {
+    step: u64,
+    base_y: f64,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    image: Vec<i64>,
+}
+
+/// Consecutive steps of the log, handed to the worker as one message. Its buffers come back
+/// for reuse (no allocation per batch once they have grown).
+#[derive(Debug, Default)]
+struct Batch {
+    steps: Vec<StepMark>,
+    changes: Vec<TouchChange>,
+    tips: Vec<TipContact>,
+    moves: Vec<CellMove>,
+    frames: Vec<FrameSnap>,
+    nframes: usize,
+    samples: Vec<SampleSnap>,
+    nsamples: usize,
+    /// Numbers held in the snapshots (a batch is sent early when they grow large).
+    held: usize,
+}
+
+impl Batch {
+    fn clear(&mut self) {
+        self.steps.clear();
+        self.changes.clear();
+        self.tips.clear();
+        self.moves.clear();
+        self.nframes = 0;
+        self.nsamples = 0;
+        self.held = 0;
+    }
+}
+
+/// Steps per batch, and the snapshot size past which a batch goes before that.
+const BATCH_STEPS: usize = 256;
+const BATCH_HELD: usize = 1 << 20;
+/// How long the worker sleeps when there is no batch (about the time of one batch).
+const POLL: std::time::Duration = std::time::Duration::from_millis(1);
+/// Batches the simulation may run ahead of the worker before it waits.
+const QUEUE: usize = 8;
+
+enum Msg {
+    Batch(Box<Batch>),
+    /// Reply with a copy of the worker's state (for a checkpoint).
+    Snapshot(std::sync::mpsc::Sender<Box<Back<()>>>),
+    /// Close the events and the sink and hand everything back.
+    Finish,
+}
+
+/// The recorder's half that runs beside the simulation: the event detector's event-making half,
+/// the layer observer, the frames' drift and the sink.
+#[derive(Clone, Debug)]
+struct Back<S> {
+    sink: S,
+    events: Events,
+    layers: Layers,
     /// The drift lists of the current frame (per species).
     drift_now: Vec<f64>,
     drift_mean_now: Vec<f64>,
@@ -326,84 +412,134 @@ pub struct Recorder<S: Sink> {
     first_t: f64,
     counts: Vec<usize>,
     species: Vec<u8>,
+    width: f64,
+    dt: f64,
     window: (u64, u64),
     events_sent: usize,
     blocks_sent: usize,
-    frames: u64,
+    /// events.csv, formatted as the events come (derived, not saved).
+    csv: CsvRows,
+    /// The grains' angles at the last frame that sent them.
+    theta: Vec<f64>,
     error: Option<Error>,
 }
 
-impl<S: Sink> Recorder<S> {
-    pub fn new(sink: S, opts: RecordOptions) -> Self {
-        Recorder {
+impl<S: Sink> Back<S> {
+    fn new(sink: S, world: &World, window: (u64, u64)) -> Self {
+        let species = world.grains.species.clone();
+        let mut counts = vec![0; world.scene.species.len()];
+        for &s in &species {
+            counts[s as usize] += 1;
+        }
+        Back {
             sink,
-            opts: RecordOptions { every: opts.every.max(1), ..opts },
-            events: None,
-            layers: None,
+            events: Events::new(world),
+            layers: Layers::new(world),
             drift_now: Vec::new(),
             drift_mean_now: Vec::new(),
             prev_x: Vec::new(),
             first_x: Vec::new(),
             prev_t: 0.0,
             first_t: 0.0,
-            counts: Vec::new(),
-            species: Vec::new(),
-            window: (0, u64::MAX),
+            counts,
+            species,
+            width: world.width(),
+            dt: world.dt,
+            window,
             events_sent: 0,
             blocks_sent: 0,
-            frames: 0,
+            csv: CsvRows::default(),
+            theta: Vec::new(),
             error: None,
         }
     }
 
-    /// Frames handed to the sink so far.
-    pub fn frames(&self) -> u64 {
-        self.frames
-    }
-
-    /// The event detector (None before the first step was observed).
-    pub fn events(&self) -> Option<&Events> {
-        self.events.as_ref()
-    }
-
-    pub fn layers(&self) -> Option<&Layers> {
-        self.layers.as_ref()
+    /// Everything but the sink.
+    fn state(&self) -> Back<()> {
+        Back {
+            sink: (),
+            events: self.events.clone(),
+            layers: self.layers.clone(),
+            drift_now: Vec::new(),
+            drift_mean_now: Vec::new(),
+            prev_x: self.prev_x.clone(),
+            first_x: self.first_x.clone(),
+            prev_t: self.prev_t,
+            first_t: self.first_t,
+            counts: self.counts.clone(),
+            species: self.species.clone(),
+            width: self.width,
+            dt: self.dt,
+            window: self.window,
+            events_sent: self.events_sent,
+            blocks_sent: self.blocks_sent,
+            csv: CsvRows::default(),
+            theta: Vec::new(),
+            error: self.error.clone(),
+        }
     }
 
     fn in_window(&self, step: u64) -> bool {
         (self.window.0..=self.window.1).contains(&step)
     }
 
-    fn try_observe(&mut self, world: &World, drift: Option<&crate::observe::drift::Drift>) -> Result<()> {
-        if self.events.is_none() {
-            self.events = Some(Events::new(world));
-            self.layers = Some(Layers::new(world));
-            self.window = self.opts.window.map(|w| w.steps(world.dt)).unwrap_or((0, u64::MAX));
-            self.species = world.grains.species.clone();
-            self.counts = vec![0; world.scene.species.len()];
-            for &s in &self.species {
-                self.counts[s as usize] += 1;
+    /// The steps of a batch, in order, as the recorder once did them in the step loop.
+    fn run(&mut self, b: &Batch) {
+        let (mut c0, mut t0, mut m0) = (0, 0, 0);
+        let (mut f, mut smp) = (0, 0);
+        for mark in &b.steps {
+            let (c1, t1, m1) = (mark.changes as usize, mark.tips as usize, mark.moves as usize);
+            if self.error.is_none() {
+                let frame = mark.frame.then(|| &b.frames[f]);
+                let sample = mark.sample.then(|| &b.samples[smp]);
+                if let Err(e) = self.step(mark.step, &b.changes[c0..c1], &b.tips[t0..t1], &b.moves[m0..m1], frame, sample) {
+                    self.error = Some(e);
+                }
             }
-            self.sink.begin(&StaticScene::from_world(world))?;
+            f += mark.frame as usize;
+            smp += mark.sample as usize;
+            (c0, t0, m0) = (c1, t1, m1);
         }
-        let (events, layers) = (self.events.as_mut().unwrap(), self.layers.as_mut().unwrap());
-        match drift {
-            Some(d) => events.observe_after(world, d),
-            None => events.observe(world),
+    }
+
+    fn step(
+        &mut self,
+        step: u64,
+        changes: &[TouchChange],
+        tips: &[TipContact],
+        moves: &[CellMove],
+        frame: Option<&FrameSnap>,
+        sample: Option<&SampleSnap>,
+    ) -> Result<()> {
+        self.events.apply(step, changes, tips, moves);
+        if let Some(s) = sample {
+            self.layers.observe_at(&LayerInput { step: s.step, x: &s.x, y: &s.y, image: &s.image, base_y: s.base_y });
         }
-        layers.observe(world);
-        let step = world.step;
-        if step.is_multiple_of(self.opts.every) && self.in_window(step) {
-            self.drift(world);
-            self.sink.frame(&FrameView::of_world(world, &self.drift_now, &self.drift_mean_now))?;
-            self.frames += 1;
+        if let Some(fr) = frame {
+            self.drift(fr);
+            if !fr.same_theta {
+                self.theta.clone_from(&fr.theta);
+            }
+            let (sub_x, sub_y) = if fr.subs_are_grains { (&fr.grain_x, &fr.grain_y) } else { (&fr.sub_x, &fr.sub_y) };
+            let view = FrameView {
+                step: fr.step,
+                time: fr.time,
+                base_y: fr.base_y,
+                sub_x,
+                sub_y,
+                grain_x: &fr.grain_x,
+                grain_y: &fr.grain_y,
+                theta: &self.theta,
+                drift: &self.drift_now,
+                drift_mean: &self.drift_mean_now,
+            };
+            self.sink.frame(&view)?;
         }
         self.send_events()?;
-        let layers = self.layers.as_ref().unwrap();
-        if layers.blocks.len() > self.blocks_sent {
-            self.blocks_sent = layers.blocks.len();
+        if self.layers.blocks.len() > self.blocks_sent {
+            self.blocks_sent = self.layers.blocks.len();
             if self.in_window(step) {
-                self.sink.layers(step, world.time(), &layers.cumulative())?;
+                self.sink.layers(step, step as f64 * self.dt, &self.layers.cumulative())?;
             }
         }
         Ok(())
@@ -413,15 +549,12 @@ impl<S: Sink> Recorder<S> {
     /// have none).
     #[inline(always)]
     fn send_events(&mut self) -> Result<()> {
-        if self.events.as_ref().is_some_and(|e| e.list.len() > self.events_sent) {
-            self.send_new_events()
-        } else {
-            Ok(())
-        }
+        if self.events.list.len() > self.events_sent { self.send_new_events() } else { Ok(()) }
     }
 
     fn send_new_events(&mut self) -> Result<()> {
-        let list = &self.events.as_ref().unwrap().list;
+        let list = &self.events.list;
+        self.csv.extend(list, self.events.species_n());
         let (lo, hi) = self.window;
         let new: Vec<Event> = list[self.events_sent..].iter().filter(|e| (lo..=hi).contains(&e.step)).copied().collect();
         self.events_sent = list.len();
@@ -431,14 +564,14 @@ impl<S: Sink> Recorder<S> {
         Ok(())
     }
 
-    fn drift(&mut self, world: &World) {
-        let w = world.width();
-        let t = world.time();
+    fn drift(&mut self, fr: &FrameSnap) {
+        let w = self.width;
+        let t = fr.time;
         let ns = self.counts.len();
         let (drift, drift_mean) = (&mut self.drift_now, &mut self.drift_mean_now);
         drift.clear();
         drift_mean.clear();
-        let x = world.grains.x_unwrapped_all(w);
+        let x = fr.grain_x.iter().zip(&fr.image).map(|(&x, &i)| x + i as f64 * w);
         if self.prev_x.is_empty() {
             self.prev_x.extend(x);
             self.first_x.clone_from(&self.prev_x);
@@ -462,21 +595,357 @@ impl<S: Sink> Recorder<S> {
         self.prev_t = t;
     }
 
-    /// Close the recording: flush the events still open at the end of the run and the sink.
-    /// Returns the first error the sink gave, if any.
-    pub fn finish(&mut self) -> Result<()> {
+    /// The end of the run: strikes still open become events, the sink is closed.
+    fn finish(&mut self) {
         if self.error.is_none() {
-            if let Some(e) = self.events.as_mut() {
-                e.finish();
-            }
-            if self.events.is_some()
-                && let Err(e) = self.send_events()
-            {
+            self.events.finish();
+            if let Err(e) = self.send_events() {
                 self.error = Some(e);
             }
             if let Err(e) = self.sink.finish() {
                 self.error.get_or_insert(e);
             }
+        }
+    }
+}
+
+/// Whether two lists hold the same numbers, bit for bit (no early exit: the loop vectorises,
+/// and the lists are a few kilobytes).
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).fold(0, |acc, (x, y)| acc | (x.to_bits() ^ y.to_bits())) == 0
+}
+
+/// The CPUs the calling thread may run on, but the one it runs on now: where the recorder's
+/// threads go, so that they never take the simulation's CPU from it (on a two-core machine
+/// they preempted it hundreds of times per 10⁵ steps, tens of milliseconds in all). Empty
+/// (no pinning) when that leaves none, off Linux, or with GRAIN_RATCHET_RECORDER_ANYWHERE set.
+fn cpus_but_this_one() -> Vec<usize> {
+    #[cfg(target_os = "linux")]
+    {
+        if std::env::var_os("GRAIN_RATCHET_RECORDER_ANYWHERE").is_some() {
+            return Vec::new();
+        }
+        let mut set = [0u64; 16];
+        // SAFETY: glibc's calls on the calling thread (pid 0), given a 1024-bit set that
+        // they read or write within its size.
+        let (ok, here) = unsafe { (affinity::sched_getaffinity(0, size_of_val(&set), set.as_mut_ptr()) == 0, affinity::sched_getcpu()) };
+        if !ok || here < 0 {
+            return Vec::new();
+        }
+        (0..1024).filter(|&c| set[c / 64] >> (c % 64) & 1 == 1 && c != here as usize).collect()
+    }
+    #[cfg(not(target_os = "linux"))]
+    Vec::new()
+}
+
+/// Keep the calling thread, and the threads it starts from now on, to these CPUs (nothing
+/// if empty).
+fn keep_to(cpus: &[usize]) {
+    #[cfg(target_os = "linux")]
+    if !cpus.is_empty() {
+        let mut set = [0u64; 16];
+        for &c in cpus.iter().filter(|&&c| c < 1024) {
+            set[c / 64] |= 1 << (c % 64);
+        }
+        // SAFETY: as in `cpus_but_this_one`. A failure leaves the thread where it was.
+        unsafe {
+            affinity::sched_setaffinity(0, size_of_val(&set), set.as_ptr());
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = cpus;
+}
+
+#[cfg(target_os = "linux")]
+mod affinity {
+    // glibc, which every Linux build links: sched_getaffinity(2), sched_setaffinity(2),
+    // sched_getcpu(3), with cpu_set_t as an array of 64-bit words.
+    unsafe extern "C" {
+        pub fn sched_getaffinity(pid: i32, size: usize, set: *mut u64) -> i32;
+        pub fn sched_setaffinity(pid: i32, size: usize, set: *const u64) -> i32;
+        pub fn sched_getcpu() -> i32;
+    }
+}
+
+/// The worker's loop: batches in order until told to finish.
+fn work<S: Sink>(mut back: Back<S>, rx: std::sync::mpsc::Receiver<Msg>, spent: std::sync::mpsc::Sender<Box<Batch>>) -> Back<S> {
+    // A closed channel without `Finish` (a recorder dropped, or one restored from a
+    // checkpoint) leaves the sink unfinished. The worker polls instead of blocking: a sender
+    // never has to wake it (a wake-up costs the simulation's thread tens of microseconds
+    // on a virtual machine), and a batch waits at most a millisecond.
+    loop {
+        let msg = match rx.try_recv() {
+            Ok(m) => m,
+            Err(std::sync::mpsc::TryRecvError::Empty) => {
+                std::thread::sleep(POLL);
+                continue;
+            }
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => break,
+        };
+        match msg {
+            Msg::Batch(mut b) => {
+                back.run(&b);
+                b.clear();
+                let _ = spent.send(b);
+            }
+            Msg::Snapshot(reply) => {
+                let _ = reply.send(Box::new(back.state()));
+            }
+            Msg::Finish => {
+                back.finish();
+                break;
+            }
+        }
+    }
+    back
+}
+
+/// The simulation thread's half: the event feed, the log being filled, the worker's channel.
+struct Front<S> {
+    feed: EventFeed,
+    /// When layer samples are due (the layer observer's schedule), and the next frame and
+    /// sample steps (a comparison per step instead of two divisions).
+    schedule: Layers,
+    next_frame: u64,
+    next_sample: u64,
+    /// The angles of the last frame that sent them.
+    theta: Vec<f64>,
+    batch: Box<Batch>,
+    tx: std::sync::mpsc::SyncSender<Msg>,
+    spent: std::sync::mpsc::Receiver<Box<Batch>>,
+    worker: Option<std::thread::JoinHandle<Back<S>>>,
+}
+
+impl<S: Sink> Front<S> {
+    fn send(&mut self) {
+        if self.batch.steps.is_empty() {
+            return;
+        }
+        let fresh = self.spent.try_recv().unwrap_or_default();
+        let full = std::mem::replace(&mut self.batch, fresh);
+        // A send fails only when the worker has gone (it panicked): finish reports that.
+        let _ = self.tx.send(Msg::Batch(full));
+    }
+}
+
+/// The recording observer. The simulation's thread only logs what changed at each step (base
+/// touches, tip contacts, cell changes: a few dozen bytes) and copies the arrays at frame and
+/// layer-sample steps; a worker thread turns the log into events, layers, drift and sink
+/// calls, in step order, exactly as if they ran in the step loop.
+pub struct Recorder<S: Sink + Send + 'static> {
+    pub opts: RecordOptions,
+    /// The sink before the first step.
+    idle: Option<S>,
+    /// After [`Recorder::finish`]: the sink and the detectors.
+    back: Option<Back<S>>,
+    front: std::cell::RefCell<Option<Front<S>>>,
+    window: (u64, u64),
+    frames: u64,
+    finished: bool,
+    error: Option<Error>,
+}
+
+impl<S: Sink + Send + 'static> Recorder<S> {
+    pub fn new(sink: S, opts: RecordOptions) -> Self {
+        Recorder {
+            opts: RecordOptions { every: opts.every.max(1), ..opts },
+            idle: Some(sink),
+            back: None,
+            front: std::cell::RefCell::new(None),
+            window: (0, u64::MAX),
+            frames: 0,
+            finished: false,
+            error: None,
+        }
+    }
+
+    /// Frames handed to the sink so far.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// The sink: before the first step, and after [`Recorder::finish`] (in between it is the
+    /// worker's).
+    pub fn sink(&self) -> &S {
+        match (&self.idle, &self.back) {
+            (Some(s), _) => s,
+            (None, Some(b)) => &b.sink,
+            _ => panic!("the sink is with the recorder's worker until Recorder::finish"),
+        }
+    }
+
+    /// The event detector, after [`Recorder::finish`] (None before, and for a recorder that
+    /// saw no step).
+    pub fn events(&self) -> Option<&Events> {
+        self.back.as_ref().filter(|_| self.finished).map(|b| &b.events)
+    }
+
+    /// events.csv (as [`Events::csv`] writes it), after [`Recorder::finish`]: formatted by the
+    /// worker while the run went on.
+    pub fn events_csv(&self) -> Option<String> {
+        self.back.as_ref().filter(|_| self.finished).map(|b| {
+            if b.csv.len() == b.events.list.len() { b.csv.csv() } else { b.events.csv() }
+        })
+    }
+
+    /// The layer observer, after [`Recorder::finish`].
+    pub fn layers(&self) -> Option<&Layers> {
+        self.back.as_ref().filter(|_| self.finished).map(|b| &b.layers)
+    }
+
+    /// Start the worker with this state of the detectors; it begins the sink on its own
+    /// thread (opening a recording takes milliseconds, which the simulation need not wait
+    /// for). With `wait`, this returns what beginning gave; without, an error there is
+    /// [`Recorder::finish`]'s.
+    fn start(&mut self, mut back: Back<S>, world: &World, wait: bool) -> Result<()> {
+        let feed = back.events.take_feed();
+        let schedule = back.layers.clone();
+        let scene = StaticScene::from_world(world);
+        let (tx, rx) = std::sync::mpsc::sync_channel(QUEUE);
+        let (spent_tx, spent) = std::sync::mpsc::channel();
+        let (begun_tx, begun) = std::sync::mpsc::channel();
+        let away = cpus_but_this_one();
+        let worker = std::thread::Builder::new()
+            .name("recorder".into())
+            .spawn(move || {
+                // Before the sink begins: the threads it starts stay on these CPUs too.
+                keep_to(&away);
+                let r = back.sink.begin(&scene);
+                let _ = begun_tx.send(r.clone());
+                if let Err(e) = r {
+                    back.error = Some(e);
+                }
+                work(back, rx, spent_tx)
+            })
+            .expect("a thread for the recorder");
+        let r = if wait {
+            begun.recv().unwrap_or_else(|_| Err(Error::Io { path: "recording".into(), message: "the recorder's worker thread panicked".into() }))
+        } else {
+            Ok(())
+        };
+        *self.front.get_mut() = Some(Front { feed, schedule, next_frame: 0, next_sample: 0, theta: Vec::new(), batch: Box::default(), tx, spent, worker: Some(worker) });
+        r
+    }
+
+    fn log(&mut self, world: &World, drift: Option<&crate::observe::drift::Drift>) {
+        if self.finished {
+            return;
+        }
+        if self.front.get_mut().is_none() {
+            let Some(sink) = self.idle.take() else { return };
+            self.window = self.opts.window.map(|w| w.steps(world.dt)).unwrap_or((0, u64::MAX));
+            let back = Back::new(sink, world, self.window);
+            // A sink that fails to begin records nothing; finish reports the error.
+            let _ = self.start(back, world, false);
+        }
+        let step = world.step;
+        let (every, window) = (self.opts.every, self.window);
+        let f = self.front.get_mut().as_mut().unwrap();
+        let frame = step >= f.next_frame && {
+            f.next_frame = step - step % every + every;
+            step.is_multiple_of(every) && (window.0..=window.1).contains(&step)
+        };
+        let sample = step >= f.next_sample && {
+            f.next_sample = f.schedule.next_due_from(step);
+            f.schedule.is_due(step)
+        };
+        self.frames += frame as u64;
+        let b = &mut *f.batch;
+        f.feed.gather(world, drift, &mut b.changes, &mut b.moves);
+        b.tips.extend_from_slice(&world.touch.tips);
+        let (g, s) = (&world.grains, &world.subs);
+        if frame {
+            if b.frames.len() == b.nframes {
+                b.frames.push(FrameSnap::default());
+            }
+            let fr = &mut b.frames[b.nframes];
+            b.nframes += 1;
+            fr.step = step;
+            fr.time = world.time();
+            fr.base_y = world.drive_now().y;
+            // Only what differs from what the worker has: monomers' sub-grains sit at their
+            // grains' centres, and their angles do not change (both checked exactly: a read
+            // costs the simulation less than a write to memory the worker has read).
+            fr.subs_are_grains = same_bits(&s.x, &g.x) && same_bits(&s.y, &g.y);
+            if !fr.subs_are_grains {
+                for (to, from) in [(&mut fr.sub_x, &s.x), (&mut fr.sub_y, &s.y)] {
+                    to.clear();
+                    to.extend_from_slice(from);
+                }
+            }
+            fr.same_theta = same_bits(&f.theta, &g.theta);
+            if !fr.same_theta {
+                f.theta.clone_from(&g.theta);
+                fr.theta.clone_from(&g.theta);
+            }
+            for (to, from) in [(&mut fr.grain_x, &g.x), (&mut fr.grain_y, &g.y)] {
+                to.clear();
+                to.extend_from_slice(from);
+            }
+            fr.image.clear();
+            fr.image.extend_from_slice(&g.image);
+            b.held += 2 * s.x.len() + 4 * g.len();
+        }
+        if sample {
+            if b.samples.len() == b.nsamples {
+                b.samples.push(SampleSnap::default());
+            }
+            let sm = &mut b.samples[b.nsamples];
+            b.nsamples += 1;
+            sm.step = step;
+            sm.base_y = world.drive_now().y;
+            for (to, from) in [(&mut sm.x, &g.x), (&mut sm.y, &g.y)] {
+                to.clear();
+                to.extend_from_slice(from);
+            }
+            sm.image.clear();
+            sm.image.extend_from_slice(&g.image);
+            b.held += 3 * g.len();
+        }
+        b.steps.push(StepMark {
+            step,
+            changes: b.changes.len() as u32,
+            tips: b.tips.len() as u32,
+            moves: b.moves.len() as u32,
+            frame,
+            sample,
+        });
+        if b.steps.len() >= BATCH_STEPS || b.held >= BATCH_HELD {
+            f.send();
+        }
+    }
+
+    /// Stop the worker and take back its state: the sink, and the detectors with their feed.
+    fn join(&mut self, finish: bool) -> Option<Back<S>> {
+        let mut f = self.front.get_mut().take()?;
+        f.send();
+        if finish {
+            let _ = f.tx.send(Msg::Finish);
+        }
+        drop(f.tx);
+        match f.worker.take().unwrap().join() {
+            Ok(mut back) => {
+                back.events.put_feed(f.feed);
+                Some(back)
+            }
+            Err(_) => {
+                self.error.get_or_insert(Error::Io { path: "recording".into(), message: "the recorder's worker thread panicked".into() });
+                None
+            }
+        }
+    }
+
+    /// Close the recording: flush the events still open at the end of the run and the sink.
+    /// Returns the first error the sink gave, if any.
+    pub fn finish(&mut self) -> Result<()> {
+        if !self.finished {
+            if let Some(back) = self.join(true) {
+                if let Some(e) = back.error.clone() {
+                    self.error.get_or_insert(e);
+                }
+                self.back = Some(back);
+            }
+            self.finished = true;
         }
         match self.error.take() {
             Some(e) => Err(e),
@@ -485,75 +954,94 @@ impl<S: Sink> Recorder<S> {
     }
 }
 
-impl<S: Sink> Observer for Recorder<S> {
+impl<S: Sink + Send + 'static> Drop for Recorder<S> {
+    /// A recorder dropped unfinished still stops its worker (the sink is dropped unfinished).
+    fn drop(&mut self) {
+        if let Some(f) = self.front.get_mut().take() {
+            drop(f.tx);
+            if let Some(w) = f.worker {
+                let _ = w.join();
+            }
+        }
+    }
+}
+
+impl<S: Sink + Send + 'static> Observer for Recorder<S> {
     fn observe(&mut self, world: &World) {
-        if self.error.is_some() {
-            return;
-        }
-        if let Err(e) = self.try_observe(world, None) {
-            self.error = Some(e);
-        }
+        self.log(world, None);
     }
 
     fn observe_after(&mut self, world: &World, drift: &crate::observe::drift::Drift) {
-        if self.error.is_some() {
-            return;
-        }
-        if let Err(e) = self.try_observe(world, Some(drift)) {
-            self.error = Some(e);
-        }
+        self.log(world, Some(drift));
     }
 
     fn wants_contacts(&self) -> bool {
         true
     }
 
-    /// The detectors' state and the frames' drift bookkeeping. The sink is not saved: a
-    /// resumed recorder begins a new recording (a new file) at [`Observer::load_state`], which
-    /// holds what is recorded from the resumed step on.
+    /// The detectors' state and the frames' drift bookkeeping (the worker is brought up to
+    /// the last observed step first). The sink is not saved: a resumed recorder begins a new
+    /// recording (a new file) at [`Observer::load_state`], which holds what is recorded from
+    /// the resumed step on.
     fn save_state(&self, e: &mut crate::persist::Enc) {
-        e.put(&self.events.is_some());
-        if let (Some(ev), Some(ly)) = (&self.events, &self.layers) {
-            ev.save_state(e);
-            ly.save_state(e);
-        }
-        e.put(&self.prev_x);
-        e.put(&self.first_x);
-        e.put(&(self.prev_t, self.first_t));
-        e.put(&(self.events_sent, self.blocks_sent, self.frames));
+        let mut front = self.front.borrow_mut();
+        let Some(f) = front.as_mut() else {
+            e.put(&false);
+            e.put(&Vec::<f64>::new());
+            e.put(&Vec::<f64>::new());
+            e.put(&(0.0f64, 0.0f64));
+            e.put(&(0usize, 0usize, self.frames));
+            return;
+        };
+        f.send();
+        let (reply, answer) = std::sync::mpsc::channel();
+        let back = match f.tx.send(Msg::Snapshot(reply)).ok().and_then(|_| answer.recv().ok()) {
+            Some(b) => b,
+            None => panic!("the recorder's worker is gone: no checkpoint of its state"),
+        };
+        let mut events = back.events;
+        events.put_feed(f.feed.clone());
+        e.put(&true);
+        events.save_state(e);
+        back.layers.save_state(e);
+        e.put(&back.prev_x);
+        e.put(&back.first_x);
+        e.put(&(back.prev_t, back.first_t));
+        e.put(&(back.events_sent, back.blocks_sent, self.frames));
     }
 
     fn load_state(&mut self, world: &World, d: &mut crate::persist::Dec) -> crate::persist::DecResult<()> {
-        if d.get::<bool>()? {
-            let mut ev = Events::new(world);
-            ev.load_state(world, d)?;
-            let mut ly = Layers::new(world);
-            ly.load_state(world, d)?;
-            self.events = Some(ev);
-            self.layers = Some(ly);
-            self.window = self.opts.window.map(|w| w.steps(world.dt)).unwrap_or((0, u64::MAX));
-            self.species = world.grains.species.clone();
-            self.counts = vec![0; world.scene.species.len()];
-            for &s in &self.species {
-                self.counts[s as usize] += 1;
-            }
+        let sink = match (self.join(false), self.idle.take(), self.back.take()) {
+            (Some(b), _, _) | (None, None, Some(b)) => b.sink,
+            (None, Some(s), _) => s,
+            (None, None, None) => return Err("a recorder without its sink".into()),
+        };
+        self.finished = false;
+        self.window = self.opts.window.map(|w| w.steps(world.dt)).unwrap_or((0, u64::MAX));
+        let mut back = Back::new(sink, world, self.window);
+        let started = d.get::<bool>()?;
+        if started {
+            back.events.load_state(world, d)?;
+            back.layers.load_state(world, d)?;
         }
-        d.into(&mut self.prev_x)?;
-        d.into(&mut self.first_x)?;
-        (self.prev_t, self.first_t) = d.get()?;
-        (self.events_sent, self.blocks_sent, self.frames) = d.get()?;
+        d.into(&mut back.prev_x)?;
+        d.into(&mut back.first_x)?;
+        (back.prev_t, back.first_t) = d.get()?;
+        let frames;
+        (back.events_sent, back.blocks_sent, frames) = d.get()?;
+        self.frames = frames;
         let ng = world.grains.len();
-        let list = self.events.as_ref().map_or(0, |e| e.list.len());
-        let blocks = self.layers.as_ref().map_or(0, |l| l.blocks.len());
-        if !(self.prev_x.is_empty() || self.prev_x.len() == ng)
-            || self.first_x.len() != self.prev_x.len()
-            || self.events_sent > list
-            || self.blocks_sent > blocks
+        if !(back.prev_x.is_empty() || back.prev_x.len() == ng)
+            || back.first_x.len() != back.prev_x.len()
+            || back.events_sent > back.events.list.len()
+            || back.blocks_sent > back.layers.blocks.len()
         {
             return Err("recorder state of another scene".into());
         }
-        if self.events.is_some() {
-            self.sink.begin(&StaticScene::from_world(world)).map_err(|e| e.to_string())?;
+        if started {
+            self.start(back, world, true).map_err(|e| e.to_string())?;
+        } else {
+            self.idle = Some(back.sink);
         }
         Ok(())
     }
