@@ -609,6 +609,15 @@ impl<S: Sink> Back<S> {
     }
 }
 
+/// The next of the `n` slots in use of a list kept between batches (its buffers reused).
+fn next_slot<'a, T: Default>(slots: &'a mut Vec<T>, n: &mut usize) -> &'a mut T {
+    if slots.len() == *n {
+        slots.push(T::default());
+    }
+    *n += 1;
+    &mut slots[*n - 1]
+}
+
 /// Whether two lists hold the same numbers, bit for bit (no early exit: the loop vectorises,
 /// and the lists are a few kilobytes).
 fn same_bits(a: &[f64], b: &[f64]) -> bool {
@@ -855,11 +864,7 @@ impl<S: Sink + Send + 'static> Recorder<S> {
         b.tips.extend_from_slice(&world.touch.tips);
         let (g, s) = (&world.grains, &world.subs);
         if frame {
-            if b.frames.len() == b.nframes {
-                b.frames.push(FrameSnap::default());
-            }
-            let fr = &mut b.frames[b.nframes];
-            b.nframes += 1;
+            let fr = next_slot(&mut b.frames, &mut b.nframes);
             fr.step = step;
             fr.time = world.time();
             fr.base_y = world.drive_now().y;
@@ -868,38 +873,26 @@ impl<S: Sink + Send + 'static> Recorder<S> {
             // costs the simulation less than a write to memory the worker has read).
             fr.subs_are_grains = same_bits(&s.x, &g.x) && same_bits(&s.y, &g.y);
             if !fr.subs_are_grains {
-                for (to, from) in [(&mut fr.sub_x, &s.x), (&mut fr.sub_y, &s.y)] {
-                    to.clear();
-                    to.extend_from_slice(from);
-                }
+                fr.sub_x.clone_from(&s.x);
+                fr.sub_y.clone_from(&s.y);
             }
             fr.same_theta = same_bits(&f.theta, &g.theta);
             if !fr.same_theta {
                 f.theta.clone_from(&g.theta);
                 fr.theta.clone_from(&g.theta);
             }
-            for (to, from) in [(&mut fr.grain_x, &g.x), (&mut fr.grain_y, &g.y)] {
-                to.clear();
-                to.extend_from_slice(from);
-            }
-            fr.image.clear();
-            fr.image.extend_from_slice(&g.image);
+            fr.grain_x.clone_from(&g.x);
+            fr.grain_y.clone_from(&g.y);
+            fr.image.clone_from(&g.image);
             b.held += 2 * s.x.len() + 4 * g.len();
         }
         if sample {
-            if b.samples.len() == b.nsamples {
-                b.samples.push(SampleSnap::default());
-            }
-            let sm = &mut b.samples[b.nsamples];
-            b.nsamples += 1;
+            let sm = next_slot(&mut b.samples, &mut b.nsamples);
             sm.step = step;
             sm.base_y = world.drive_now().y;
-            for (to, from) in [(&mut sm.x, &g.x), (&mut sm.y, &g.y)] {
-                to.clear();
-                to.extend_from_slice(from);
-            }
-            sm.image.clear();
-            sm.image.extend_from_slice(&g.image);
+            sm.x.clone_from(&g.x);
+            sm.y.clone_from(&g.y);
+            sm.image.clone_from(&g.image);
             b.held += 3 * g.len();
         }
         b.steps.push(StepMark {
