@@ -722,7 +722,7 @@ struct Front<S> {
     batch: Box<Batch>,
     tx: std::sync::mpsc::SyncSender<Msg>,
     spent: std::sync::mpsc::Receiver<Box<Batch>>,
-    worker: Option<std::thread::JoinHandle<Back<S>>>,
+    worker: std::thread::JoinHandle<Back<S>>,
 }
 
 impl<S: Sink> Front<S> {
@@ -832,7 +832,7 @@ impl<S: Sink + Send + 'static> Recorder<S> {
         } else {
             Ok(())
         };
-        *self.front.get_mut() = Some(Front { feed, schedule, next_frame: 0, next_sample: 0, theta: Vec::new(), batch: Box::default(), tx, spent, worker: Some(worker) });
+        *self.front.get_mut() = Some(Front { feed, schedule, next_frame: 0, next_sample: 0, theta: Vec::new(), batch: Box::default(), tx, spent, worker });
         r
     }
 
@@ -916,7 +916,7 @@ impl<S: Sink + Send + 'static> Recorder<S> {
             let _ = f.tx.send(Msg::Finish);
         }
         drop(f.tx);
-        match f.worker.take().unwrap().join() {
+        match f.worker.join() {
             Ok(mut back) => {
                 back.events.put_feed(f.feed);
                 Some(back)
@@ -952,9 +952,7 @@ impl<S: Sink + Send + 'static> Drop for Recorder<S> {
     fn drop(&mut self) {
         if let Some(f) = self.front.get_mut().take() {
             drop(f.tx);
-            if let Some(w) = f.worker {
-                let _ = w.join();
-            }
+            let _ = f.worker.join();
         }
     }
 }
