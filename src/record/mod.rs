@@ -1,12 +1,15 @@
 //! Recording: the core feeds read-only frames to a [`Sink`]. Nothing here knows about rerun;
 //! the rerun sink is in [`rerun`] (cargo feature `rerun`, on by default).
 //!
-//! A [`Recorder`] is an [`Observer`]: it owns an event detector ([`Events`]) and a layer
-//! observer ([`Layers`]) and, every `every` steps inside the time window, hands the sink a
-//! [`FrameView`] of the world (sub-grain positions, grain poses, the base's displacement,
-//! borrowed, not copied; and the per-species drift), with the events as they are detected and
-//! the per-layer ⟨v_L⟩ and ⟨m_L⟩ at the end of every block. A run without a recorder does
-//! none of this.
+//! A [`Recorder`] is an [`Observer`] in two halves. On the simulation's thread it logs what
+//! each step changed (base touches and cell changes found by the [`EventFeed`], the tip
+//! contacts) and copies the world's arrays at frame and layer-sample steps; a worker thread
+//! replays that log in step order through the event detector ([`Events::apply`]), the layer
+//! observer ([`Layers`]) and the frames' drift, and, every `every` steps inside the time
+//! window, hands the sink a [`FrameView`] (sub-grain positions, grain poses, the base's
+//! displacement, the per-species drift), with the events as they are detected and the
+//! per-layer ⟨v_L⟩ and ⟨m_L⟩ at the end of every block: the same calls, in the same order, as
+//! a recorder in the step loop would make. A run without a recorder does none of this.
 
 #[cfg(feature = "rerun")]
 pub mod rerun;
