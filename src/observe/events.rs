@@ -163,7 +163,7 @@ pub type CellMove = (u32, i64, i64);
 
 /// The half of the detector that reads the world's arrays at every step: which grains
 /// changed their base contact (with their velocity then) and which changed cell. What it
-/// finds is all the other half ([`Events::apply`]) needs, so a recorder can run that half on
+/// finds is all the other half (`Events::apply`) needs, so a recorder can run that half on
 /// another thread from a log of these.
 #[derive(Clone, Debug, Default)]
 pub struct EventFeed {

@@ -4,7 +4,7 @@
 //! A [`Recorder`] is an [`Observer`] in two halves. On the simulation's thread it logs what
 //! each step changed (base touches and cell changes found by the [`EventFeed`], the tip
 //! contacts) and copies the world's arrays at frame and layer-sample steps; a worker thread
-//! replays that log in step order through the event detector ([`Events::apply`]), the layer
+//! replays that log in step order through the event detector (`Events::apply`), the layer
 //! observer ([`Layers`]) and the frames' drift, and, every `every` steps inside the time
 //! window, hands the sink a [`FrameView`] (sub-grain positions, grain poses, the base's
 //! displacement, the per-species drift), with the events as they are detected and the
