@@ -200,6 +200,73 @@ fn recorded_frames_are_the_world_at_their_steps() {
     }
 }
 
+/// A sink that cannot begin (a file that cannot be opened) or that fails at a frame: the
+/// recorder's worker reports the first error at finish and feeds the sink nothing after it.
+#[test]
+fn a_failing_sink_is_reported_at_finish_and_fed_no_more() {
+    use grain_ratchet::error::{Error, Result};
+    use grain_ratchet::observe::events::Event;
+    use grain_ratchet::observe::layers::LayerBlock;
+    use grain_ratchet::record::{FrameView, Sink, StaticScene};
+    #[derive(Default)]
+    struct Failing {
+        fail_begin: bool,
+        fail_at_frame: usize,
+        frames: usize,
+        calls_after_error: usize,
+        failed: bool,
+    }
+    impl Failing {
+        fn after(&mut self) {
+            self.calls_after_error += self.failed as usize;
+        }
+    }
+    impl Sink for Failing {
+        fn begin(&mut self, _: &StaticScene) -> Result<()> {
+            if self.fail_begin {
+                self.failed = true;
+                return Err(Error::io("begin.rrd", "cannot open"));
+            }
+            Ok(())
+        }
+        fn frame(&mut self, _: &FrameView) -> Result<()> {
+            self.after();
+            self.frames += 1;
+            if self.frames == self.fail_at_frame {
+                self.failed = true;
+                return Err(Error::io("frame.rrd", "disk full"));
+            }
+            Ok(())
+        }
+        fn events(&mut self, _: &[Event]) -> Result<()> {
+            self.after();
+            Ok(())
+        }
+        fn layers(&mut self, _: u64, _: f64, _: &LayerBlock) -> Result<()> {
+            self.after();
+            Ok(())
+        }
+        fn finish(&mut self) -> Result<()> {
+            self.after();
+            Ok(())
+        }
+    }
+    let mut s = Scene::load("table1-5-mono-di").unwrap();
+    s.run.duration = 3_000.0 * s.run.dt;
+    s.run.transient = Some(0.3 * s.run.duration);
+    for (sink, want) in [
+        (Failing { fail_begin: true, ..Default::default() }, "begin.rrd"),
+        (Failing { fail_at_frame: 40, ..Default::default() }, "frame.rrd"),
+    ] {
+        let mut rec = Recorder::new(sink, RecordOptions { every: 10, window: None });
+        grain_ratchet::run::simulate(&s, &mut [&mut rec], |_, _| {}).unwrap();
+        let e = rec.finish().unwrap_err();
+        assert!(e.to_string().contains(want), "{e}");
+        assert_eq!(rec.sink().calls_after_error, 0);
+        assert_eq!(rec.sink().frames, if want == "begin.rrd" { 0 } else { 40 });
+    }
+}
+
 #[test]
 fn ratchet_events_prints_the_csv_that_run_writes() {
     let out = std::env::temp_dir().join(format!("ratchet-events-{}", std::process::id()));
