@@ -16,7 +16,7 @@ pub fn block_boundaries(run: &RunParams) -> Vec<u64> {
 
 /// Steps between crossing checks: about 0.01 time units, so that no grain can move a whole
 /// tooth between two checks.
-fn crossing_stride(dt: f64) -> u64 {
+pub(crate) fn crossing_stride(dt: f64) -> u64 {
     ((0.01 / dt).floor() as u64).max(1)
 }
 
@@ -48,7 +48,7 @@ pub struct Drift {
     /// the same steps takes these instead of checking again: `Events::observe_after`).
     pub(crate) checked_at: Option<u64>,
     pub(crate) checks: u64,
-    pub(crate) moves: Vec<(u32, i64, i64)>,
+    pub(crate) moves: Vec<super::events::CellMove>,
 }
 
 impl Drift {

@@ -425,7 +425,7 @@ impl CsvRows {
 impl EventFeed {
     pub fn new(world: &World) -> Self {
         EventFeed {
-            crossing_stride: ((0.01 / world.dt).floor() as u64).max(1),
+            crossing_stride: super::drift::crossing_stride(world.dt),
             touching: vec![0; bits::words(world.grains.len())],
             ..Default::default()
         }
