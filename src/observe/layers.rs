@@ -252,9 +252,8 @@ impl Acc {
 #[derive(Clone, Debug)]
 pub struct Layers {
     pub params: LayerParams,
-    every: u64,
+    schedule: LayerSchedule,
     dt: f64,
-    boundaries: Vec<u64>,
     next_block: usize,
     species: Vec<u8>,
     mass: Vec<f64>,
@@ -286,9 +285,11 @@ impl Layers {
         let ns = world.scene.species.len();
         Layers {
             params,
-            every: ((params.interval / world.dt).round() as u64).max(1),
+            schedule: LayerSchedule {
+                every: ((params.interval / world.dt).round() as u64).max(1),
+                boundaries: block_boundaries(&world.scene.run),
+            },
             dt: world.dt,
-            boundaries: block_boundaries(&world.scene.run),
             next_block: 1,
             species: world.grains.species.clone(),
             mass: world.grains.mass.clone(),
@@ -310,7 +311,7 @@ impl Layers {
 
     /// Steps between samples.
     pub fn every(&self) -> u64 {
-        self.every
+        self.schedule.every
     }
 
     /// Fraction of the window's intervals in which each layer was occupied (index 0: layer 1).
@@ -395,12 +396,13 @@ impl Layers {
     /// A step at or past `next_due`: sample, close an interval, end a block as the step asks.
     fn observe_due(&mut self, at: &LayerInput) {
         let step = at.step;
-        let (start, end) = (self.boundaries[0], *self.boundaries.last().unwrap());
+        let (start, end, every) = (self.schedule.start(), self.schedule.end(), self.schedule.every);
         if step < start || step > end {
             return;
         }
-        let at_boundary = self.next_block < self.boundaries.len() && step == self.boundaries[self.next_block];
-        if !(step - start).is_multiple_of(self.every) && !at_boundary && step != start {
+        let boundaries = &self.schedule.boundaries;
+        let at_boundary = self.next_block < boundaries.len() && step == boundaries[self.next_block];
+        if !(step - start).is_multiple_of(every) && !at_boundary && step != start {
             return;
         }
         if let Some(prev) = self.prev_step
@@ -409,7 +411,7 @@ impl Layers {
             self.close_interval(at, prev);
         }
         if at_boundary {
-            let s0 = self.boundaries[self.next_block - 1];
+            let s0 = self.schedule.boundaries[self.next_block - 1];
             self.blocks.push(finish_block(&self.acc, s0, step));
             self.acc = Acc::new(self.ns);
             self.next_block += 1;
@@ -422,43 +424,55 @@ impl Layers {
     }
 
     /// [`Observer::observe`] of a sample taken out of the world (every step of the run must
-    /// come, in order, or at least every step [`Layers::is_due`] names).
+    /// come, in order, or at least every step [`LayerSchedule::is_due`] names).
     pub fn observe_at(&mut self, at: &LayerInput) {
         if at.step < self.next_due {
             return;
         }
         self.observe_due(at);
-        self.next_due = self.due_after(at.step);
+        self.next_due = self.schedule.next_due_from(at.step);
     }
 
-    /// The first step after `step` that [`Layers::is_due`] names (u64::MAX if none).
+    /// When samples are taken and blocks end.
+    pub fn schedule(&self) -> &LayerSchedule {
+        &self.schedule
+    }
+}
+
+/// The steps at which the layer observer has something to do: every `every` steps from the
+/// start of the measurement window, and the blocks' boundaries, up to the window's end.
+#[derive(Clone, Debug)]
+pub struct LayerSchedule {
+    every: u64,
+    /// The drift's block boundaries (`block_boundaries`): the window's start, ..., its end.
+    boundaries: Vec<u64>,
+}
+
+impl LayerSchedule {
+    fn start(&self) -> u64 {
+        self.boundaries[0]
+    }
+
+    fn end(&self) -> u64 {
+        *self.boundaries.last().unwrap()
+    }
+
+    /// Whether a sample at `step` does anything: a recorder sends the positions of exactly
+    /// these steps to its worker.
+    pub fn is_due(&self, step: u64) -> bool {
+        let (start, end) = (self.start(), self.end());
+        step >= start && step <= end && ((step - start).is_multiple_of(self.every) || self.boundaries.binary_search(&step).is_ok())
+    }
+
+    /// The first step after `step` that [`LayerSchedule::is_due`] names: a sample, a block's
+    /// end, the window's start (u64::MAX past the window's end).
     pub fn next_due_from(&self, step: u64) -> u64 {
-        let (start, end) = (self.boundaries[0], *self.boundaries.last().unwrap());
+        let (start, end) = (self.start(), self.end());
         if step < start {
             return start;
         }
         let sample = start + ((step - start) / self.every + 1) * self.every;
         let boundary = self.boundaries.iter().copied().find(|&b| b > step).unwrap_or(u64::MAX);
-        let due = sample.min(boundary);
-        if due > end { u64::MAX } else { due }
-    }
-
-    /// Whether a sample at `step` does anything (a step of the schedule in the measurement
-    /// window): a recorder sends the positions of exactly these steps to its worker.
-    pub fn is_due(&self, step: u64) -> bool {
-        let (start, end) = (self.boundaries[0], *self.boundaries.last().unwrap());
-        step >= start && step <= end && ((step - start).is_multiple_of(self.every) || self.boundaries.binary_search(&step).is_ok())
-    }
-
-    /// The first step after `step` at which [`Observer::observe`] has something to do: a
-    /// sample, a block's end, the window's start (u64::MAX past the window's end).
-    fn due_after(&self, step: u64) -> u64 {
-        let (start, end) = (self.boundaries[0], *self.boundaries.last().unwrap());
-        if step < start {
-            return start;
-        }
-        let sample = start + ((step - start) / self.every + 1) * self.every;
-        let boundary = self.boundaries.get(self.next_block).copied().filter(|&b| b > step).unwrap_or(u64::MAX);
         let due = sample.min(boundary);
         if due > end { u64::MAX } else { due }
     }
@@ -531,7 +545,7 @@ impl Observer for Layers {
             || self.acc.n.len() != self.ns
             || (0..self.ns).any(|s| self.acc.m[s].len() != self.acc.v[s].len() || self.acc.n[s].len() != self.acc.v[s].len())
             || self.next_block == 0
-            || self.next_block > self.boundaries.len();
+            || self.next_block > self.schedule.boundaries.len();
         if bad { Err("layer state of another scene".into()) } else { Ok(()) }
     }
 }

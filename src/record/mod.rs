@@ -20,7 +20,7 @@ use crate::error::{Error, Result};
 use crate::model::grain::species_name;
 use crate::observe::Observer;
 use crate::observe::events::{CellMove, CsvRows, Event, EventFeed, Events, TouchChange};
-use crate::observe::layers::{LayerBlock, LayerInput, Layers};
+use crate::observe::layers::{LayerBlock, LayerInput, LayerSchedule, Layers};
 use crate::sim::world::TipContact;
 use crate::sim::World;
 use glam::DVec2;
@@ -717,7 +717,7 @@ struct Front<S> {
     feed: EventFeed,
     /// When layer samples are due (the layer observer's schedule), and the next frame and
     /// sample steps (a comparison per step instead of two divisions).
-    schedule: Layers,
+    schedule: LayerSchedule,
     next_frame: u64,
     next_sample: u64,
     /// The angles of the last frame that sent them.
@@ -811,7 +811,7 @@ impl<S: Sink + Send + 'static> Recorder<S> {
     /// [`Recorder::finish`]'s.
     fn start(&mut self, mut back: Back<S>, world: &World, wait: bool) -> Result<()> {
         let feed = back.events.take_feed();
-        let schedule = back.layers.clone();
+        let schedule = back.layers.schedule().clone();
         let scene = StaticScene::from_world(world);
         let (tx, rx) = std::sync::mpsc::sync_channel(QUEUE);
         let (spent_tx, spent) = std::sync::mpsc::channel();
