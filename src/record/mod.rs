@@ -79,10 +79,15 @@ impl Default for RecordOptions {
 }
 
 impl RecordOptions {
+    /// First and last step recorded, for time step dt (the whole run without a window).
+    pub fn window_steps(&self, dt: f64) -> (u64, u64) {
+        self.window.map(|w| w.steps(dt)).unwrap_or((0, u64::MAX))
+    }
+
     /// Steps at which frames are recorded in a run of `total` steps of `dt`: every multiple
     /// of `every` in the window (step 0, the initial state, included).
     pub fn frame_steps(&self, total: u64, dt: f64) -> impl Iterator<Item = u64> {
-        let (s0, s1) = self.window.map(|w| w.steps(dt)).unwrap_or((0, total));
+        let (s0, s1) = self.window_steps(dt);
         let s1 = s1.min(total);
         let every = self.every.max(1);
         let first = s0.div_ceil(every) * every;
@@ -393,14 +398,26 @@ const QUEUE: usize = 8;
 enum Msg {
     Batch(Box<Batch>),
     /// Reply with a copy of the worker's state (for a checkpoint).
-    Snapshot(std::sync::mpsc::Sender<Box<Back<()>>>),
+    Snapshot(std::sync::mpsc::Sender<Box<Saved>>),
     /// Close the events and the sink and hand everything back.
     Finish,
 }
 
+/// What of the worker's state a checkpoint holds (the event detector still without its feed).
+struct Saved {
+    events: Events,
+    layers: Layers,
+    prev_x: Vec<f64>,
+    first_x: Vec<f64>,
+    prev_t: f64,
+    first_t: f64,
+    events_sent: usize,
+    blocks_sent: usize,
+}
+
 /// The recorder's half that runs beside the simulation: the event detector's event-making half,
 /// the layer observer, the frames' drift and the sink.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 struct Back<S> {
     sink: S,
     events: Events,
@@ -457,28 +474,17 @@ impl<S: Sink> Back<S> {
         }
     }
 
-    /// Everything but the sink.
-    fn state(&self) -> Back<()> {
-        Back {
-            sink: (),
+    /// A copy of what a checkpoint holds.
+    fn saved(&self) -> Saved {
+        Saved {
             events: self.events.clone(),
             layers: self.layers.clone(),
-            drift_now: Vec::new(),
-            drift_mean_now: Vec::new(),
             prev_x: self.prev_x.clone(),
             first_x: self.first_x.clone(),
             prev_t: self.prev_t,
             first_t: self.first_t,
-            counts: self.counts.clone(),
-            species: self.species.clone(),
-            width: self.width,
-            dt: self.dt,
-            window: self.window,
             events_sent: self.events_sent,
             blocks_sent: self.blocks_sent,
-            csv: CsvRows::default(),
-            theta: Vec::new(),
-            error: self.error.clone(),
         }
     }
 
@@ -612,6 +618,10 @@ impl<S: Sink> Back<S> {
     }
 }
 
+fn worker_panicked() -> Error {
+    Error::Io { path: "recording".into(), message: "the recorder's worker thread panicked".into() }
+}
+
 /// The next of the `n` slots in use of a list kept between batches (its buffers reused).
 fn next_slot<'a, T: Default>(slots: &'a mut Vec<T>, n: &mut usize) -> &'a mut T {
     if slots.len() == *n {
@@ -701,7 +711,7 @@ fn work<S: Sink>(mut back: Back<S>, rx: std::sync::mpsc::Receiver<Msg>, spent: s
                 let _ = spent.send(b);
             }
             Msg::Snapshot(reply) => {
-                let _ = reply.send(Box::new(back.state()));
+                let _ = reply.send(Box::new(back.saved()));
             }
             Msg::Finish => {
                 back.finish();
@@ -831,7 +841,7 @@ impl<S: Sink + Send + 'static> Recorder<S> {
             })
             .expect("a thread for the recorder");
         let r = if wait {
-            begun.recv().unwrap_or_else(|_| Err(Error::Io { path: "recording".into(), message: "the recorder's worker thread panicked".into() }))
+            begun.recv().unwrap_or_else(|_| Err(worker_panicked()))
         } else {
             Ok(())
         };
@@ -845,7 +855,7 @@ impl<S: Sink + Send + 'static> Recorder<S> {
         }
         if self.front.get_mut().is_none() {
             let Some(sink) = self.idle.take() else { return };
-            self.window = self.opts.window.map(|w| w.steps(world.dt)).unwrap_or((0, u64::MAX));
+            self.window = self.opts.window_steps(world.dt);
             let back = Back::new(sink, world, self.window);
             // A sink that fails to begin records nothing; finish reports the error.
             let _ = self.start(back, world, false);
@@ -925,7 +935,7 @@ impl<S: Sink + Send + 'static> Recorder<S> {
                 Some(back)
             }
             Err(_) => {
-                self.error.get_or_insert(Error::Io { path: "recording".into(), message: "the recorder's worker thread panicked".into() });
+                self.error.get_or_insert(worker_panicked());
                 None
             }
         }
@@ -1011,7 +1021,7 @@ impl<S: Sink + Send + 'static> Observer for Recorder<S> {
             (None, None, None) => return Err("a recorder without its sink".into()),
         };
         self.finished = false;
-        self.window = self.opts.window.map(|w| w.steps(world.dt)).unwrap_or((0, u64::MAX));
+        self.window = self.opts.window_steps(world.dt);
         let mut back = Back::new(sink, world, self.window);
         let started = d.get::<bool>()?;
         if started {
