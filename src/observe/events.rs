@@ -166,7 +166,7 @@ pub type CellMove = (u32, i64, i64);
 /// finds is all the other half (`Events::apply`) needs, so a recorder can run that half on
 /// another thread from a log of these.
 #[derive(Clone, Debug, Default)]
-pub struct EventFeed {
+pub(crate) struct EventFeed {
     crossing_stride: u64,
     /// No crossing check before this step (derived, not saved: a division per step saved).
     next_check: u64,
@@ -423,7 +423,7 @@ impl CsvRows {
 }
 
 impl EventFeed {
-    pub fn new(world: &World) -> Self {
+    pub(crate) fn new(world: &World) -> Self {
         EventFeed {
             crossing_stride: super::drift::crossing_stride(world.dt),
             touching: vec![0; bits::words(world.grains.len())],
@@ -445,7 +445,7 @@ impl EventFeed {
 
     /// What changed at this step (appended to `changes` and `moves`, in the order found);
     /// `drift` is the run's drift observer, which has seen this step.
-    pub fn gather(&mut self, world: &World, drift: Option<&Drift>, changes: &mut Vec<TouchChange>, moves: &mut Vec<CellMove>) {
+    pub(crate) fn gather(&mut self, world: &World, drift: Option<&Drift>, changes: &mut Vec<TouchChange>, moves: &mut Vec<CellMove>) {
         let step = world.step;
         let w = world.width();
         if !self.started {

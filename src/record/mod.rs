@@ -2,7 +2,7 @@
 //! the rerun sink is in [`rerun`] (cargo feature `rerun`, on by default).
 //!
 //! A [`Recorder`] is an [`Observer`] in two halves. On the simulation's thread it logs what
-//! each step changed (base touches and cell changes found by the [`EventFeed`], the tip
+//! each step changed (base touches and cell changes found by the `EventFeed`, the tip
 //! contacts) and copies the world's arrays at frame and layer-sample steps; a worker thread
 //! replays that log in step order through the event detector (`Events::apply`), the layer
 //! observer ([`Layers`]) and the frames' drift, and, every `every` steps inside the time
