@@ -95,7 +95,7 @@ impl Extras {
         #[cfg(feature = "rerun")]
         if let Some(r) = self.recorder.as_mut() {
             r.finish()?;
-            return Ok(r.events().map(|e| Found { counts: e.counts(), csv: r.events_csv().unwrap_or_else(|| e.csv()) }));
+            return Ok(r.events().zip(r.events_csv()).map(|(e, csv)| Found { counts: e.counts(), csv }));
         }
         if let Some(e) = self.events.as_mut().and_then(|o| o.inner.as_mut()) {
             e.finish();
