@@ -32,6 +32,11 @@ pub struct NeighborList {
     pub builds: u64,
     /// One more than the largest sub-grain index listed (0 for none).
     bound: u32,
+    /// Cells numbered column by column (x outer, y inner) instead of row by row, so that the
+    /// pairs come out in x order: a wide box's pair stage then sweeps its memory once
+    /// instead of once per row of cells ([`BY_COLUMN_FROM`]). The same pairs, in another
+    /// order (so other roundings of the force sums).
+    pub(crate) by_column: bool,
     // Scratch of the cell list.
     cell_count: Vec<u32>,
     cell_items: Vec<u32>,
@@ -42,6 +47,10 @@ pub struct NeighborList {
 }
 
 use super::simd::dispatch;
+
+/// Sub-grain count from which the world lists its pairs by column (see `by_column`). Every
+/// preset and test scene is far below it, so their results do not depend on it.
+pub const BY_COLUMN_FROM: usize = 4096;
 
 impl NeighborList {
     pub fn new(r_g: f64, skin: f64) -> Self {
@@ -154,7 +163,7 @@ impl NeighborList {
             // negatives of rounding at 0 as the saturating conversion did.
             let cx = (xw / cw).max(0.0).min(nxf) as i32 as usize;
             let cy = ((y[k] - ymin) / c).max(0.0).min(nyf) as i32 as usize;
-            let cell = (cy * nx + cx) as u32;
+            let cell = if self.by_column { cx * ny + cy } else { cy * nx + cx } as u32;
             self.cell_of.push(cell);
             self.cell_count[cell as usize + 1] += 1;
         }
@@ -197,14 +206,26 @@ impl NeighborList {
         // the first, which starts after it.
         // The cell's column and row kept by counting (a division per cell cost more than
         // the rest of an occupied cell's set-up).
-        let (mut cx, mut cy) = (usize::MAX, 0usize);
+        // By column (`by_column`), the half stencil is the rest of the cell and the one above
+        // (one run), and the three cells of the east column (one run, or the first column
+        // across the periodic boundary).
+        let (mut cx, mut cy) = if self.by_column { (0usize, usize::MAX) } else { (usize::MAX, 0usize) };
         for cell in 0..ncell {
-            cx = cx.wrapping_add(1);
-            if cx == nx {
-                cx = 0;
-                cy += 1;
+            if self.by_column {
+                cy = cy.wrapping_add(1);
+                if cy == ny {
+                    cy = 0;
+                    cx += 1;
+                }
+                debug_assert_eq!((cx, cy), (cell / ny, cell % ny));
+            } else {
+                cx = cx.wrapping_add(1);
+                if cx == nx {
+                    cx = 0;
+                    cy += 1;
+                }
+                debug_assert_eq!((cx, cy), (cell % nx, cell / nx));
             }
-            debug_assert_eq!((cx, cy), (cell % nx, cell / nx));
             let (lo, hi) = (st(cell), st(cell + 1));
             if lo == hi {
                 continue;
@@ -216,14 +237,19 @@ impl NeighborList {
                 runs[nr] = (lo, hi.max(lo), wraps);
                 nr += 1;
             };
-            // The own run ends at `own_end`: with the east cell when it is the next one.
-            let own_end = if cx + 1 < nx {
+            let own_end = if self.by_column {
+                let (ex, wraps) = if cx + 1 < nx { (cx + 1, false) } else { (0, true) };
+                let (r0, r1) = (cy.saturating_sub(1), (cy + 1).min(ny - 1));
+                run(st(ex * ny + r0), st(ex * ny + r1 + 1), wraps);
+                if cy + 1 < ny { st(cell + 2) } else { hi }
+            } else if cx + 1 < nx {
+                // The own run ends at `own_end`: with the east cell when it is the next one.
                 st(cell + 2)
             } else {
                 run(st(cy * nx), st(cy * nx + 1), true);
                 hi
             };
-            if cy + 1 < ny {
+            if !self.by_column && cy + 1 < ny {
                 let row = (cy + 1) * nx;
                 if cx == 0 {
                     run(st(row + nx - 1), st(row + nx), true);
@@ -527,6 +553,10 @@ mod tests {
             let grain: Vec<u32> = (0..n as u32).map(|k| k / 2).collect();
             let mut cell = NeighborList::new(0.4, 0.1);
             assert!(cell.build(&x, &y, &grain, width));
+            let mut col = NeighborList::new(0.4, 0.1);
+            col.by_column = true;
+            assert!(col.build(&x, &y, &grain, width));
+            assert_eq!(sorted_pairs(&col), sorted_pairs(&cell), "by column, n = {n}, width = {width}");
             let mut brute = NeighborList::new(0.4, 0.1);
             brute_force_into(&x, &y, &grain, width, 0.5, &mut brute.i, &mut brute.j, &mut brute.shift);
             assert_eq!(sorted_pairs(&cell), sorted_pairs(&brute), "n = {n}, width = {width}");

@@ -318,6 +318,7 @@ impl World {
             backstops: 0,
         };
         w.leak_depth = w.model.r_g;
+        w.neighbors.by_column = ns >= super::neighbors::BY_COLUMN_FROM;
         w.refresh()?;
         Ok(w)
     }
@@ -707,22 +708,32 @@ impl World {
         let lim = self.drive.amplitude
             + self.profile.reach(self.model.wall_range, self.model.r_g)
             + 0.5 * self.neighbors.skin;
+        // Sub-grains leaving the near-base list are not tested against the base until the
+        // next rebuild: their contact slots are emptied. (A sub-grain in contact at the last
+        // step lies below A + reach < lim: nothing is lost.) Only the old list's can hold
+        // anything: the slots of every other sub-grain are empty already (kept so since
+        // the start), so the other 80% of the 200-byte slots are not touched.
+        let y = &self.subs.y[..];
+        for &k in &self.near_base {
+            let k = k as usize;
+            if !(y[k] < lim) {
+                self.base_mem[k].n = 0;
+                self.base_next[k].n = 0;
+            }
+        }
         self.near_base.clear();
         // Below each sub-grain not listed near the base, the floor it must stay above in the
         // base's frame until the next rebuild (see NeighborList::needs_rebuild).
         let half_skin = 0.5 * self.neighbors.skin;
         self.neighbors.frame_ref = drive_y;
-        self.neighbors.floor.clear();
-        self.neighbors.floor.resize(self.subs.len(), f64::NEG_INFINITY);
-        for k in 0..self.subs.len() {
-            if self.subs.y[k] < lim {
+        let floor = &mut self.neighbors.floor;
+        floor.clear();
+        floor.resize(y.len(), f64::NEG_INFINITY);
+        for (k, (&yk, f)) in y.iter().zip(floor.iter_mut()).enumerate() {
+            if yk < lim {
                 self.near_base.push(k as u32);
             } else {
-                self.neighbors.floor[k] = self.subs.y[k] - half_skin;
-                // Not tested against the base until the next rebuild. (A sub-grain in
-                // contact at the last step lies below A + reach < lim: nothing is lost.)
-                self.base_mem[k].n = 0;
-                self.base_next[k].n = 0;
+                *f = yk - half_skin;
             }
         }
         Ok(())
