@@ -2,7 +2,7 @@
 //! an optimisation of the core leaves results bit-identical (compare the output of two
 //! builds) and for counting instructions per step under valgrind.
 //!
-//! cargo run --release --example state_hashes -- [STEPS] [SCENE,SCENE,...]
+//! cargo run --release --example state_hashes -- [STEPS] [SCENE,SCENE,...]   (presets, .toml files, wide-N)
 use grain_ratchet::{Scene, World};
 use std::time::Instant;
 
@@ -37,7 +37,7 @@ fn main() {
                 s.run.dt = 0.002;
                 (name.clone(), s)
             }
-            None => (name.clone(), Scene::load(&name).unwrap()),
+            None => (name.clone(), grain_ratchet::perf::bench_scene(&name).unwrap()),
         };
         s.run.seed = 3;
         let mut w = World::new(&s).unwrap();

@@ -243,6 +243,8 @@ impl World {
         check_len("the base contact memory", w.base_mem.len(), ns)?;
         w.base_next.clear();
         w.base_next.resize(ns, Default::default());
+        w.base_mem_n = w.base_mem.iter().map(|m| m.n).collect();
+        w.base_next_n = vec![0; ns];
         d.into(&mut w.impulses)?;
         // Impulses pending between steps (not written by a run: the impulse stage clears them
         // within the step), listed for that stage as the force stages would have.

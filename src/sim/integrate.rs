@@ -89,6 +89,40 @@ pub fn verlet_correct(g: &mut Grains, dt: f64, rotating: bool) -> bool {
 }
 }
 
+dispatch! {
+/// The body stage and [`verlet_correct`] in one pass, for a scene of monomers only (grain k
+/// is sub-grain k): the grain force from the sub-grain's contact force `sfx`, `sfy` with
+/// gravity `grav` and drag `c` (relative to a frame moving up at `v_frame`), stored, and the
+/// velocities corrected with it. The same arithmetic in the same order as the two passes,
+/// so the same bits; the grain arrays are read once instead of twice (a wide box streams
+/// them from beyond the L2 cache). Returns false if any new velocity is not finite.
+#[allow(clippy::too_many_arguments)]
+pub fn verlet_body_correct_monomers(g: &mut Grains, sfx: &[f64], sfy: &[f64], grav: f64, c: f64, v_frame: f64, dt: f64) -> bool {
+    let h = 0.5 * dt;
+    let n = g.len();
+    let (sfx, sfy, mass, inv) = (&sfx[..n], &sfy[..n], &g.mass[..n], &g.inv_mass[..n]);
+    let (pvx, pvy) = (&g.pvx[..n], &g.pvy[..n]);
+    let (fx, fy) = (&mut g.fx[..n], &mut g.fy[..n]);
+    let (vx, vy, ax, ay) = (&mut g.vx[..n], &mut g.vy[..n], &mut g.ax[..n], &mut g.ay[..n]);
+    let mut bad = false;
+    for k in 0..n {
+        let m = mass[k];
+        let fxk = sfx[k] - c * m * pvx[k];
+        let fyk = sfy[k] - m * grav - c * m * (pvy[k] - v_frame);
+        fx[k] = fxk;
+        fy[k] = fyk;
+        let anx = fxk * inv[k];
+        vx[k] += (ax[k] + anx) * h;
+        ax[k] = anx;
+        let any = fyk * inv[k];
+        vy[k] += (ay[k] + any) * h;
+        ay[k] = any;
+        bad |= non_finite(vx[k]) | non_finite(vy[k]);
+    }
+    !bad
+}
+}
+
 /// One degree of freedom of [`verlet_correct`] (separate slice arguments: see
 /// [`verlet_predict_dof`]); true if any new velocity is not finite.
 #[inline(always)]

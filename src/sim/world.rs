@@ -199,6 +199,12 @@ pub struct World {
     /// written in place, so that no slot is built on the stack and copied. Slots of
     /// sub-grains not in `near_base` are empty in both (cleared at every rebuild).
     pub(crate) base_next: Vec<BaseSlot>,
+    /// `base_mem[k].n` and `base_next[k].n`, kept equal to them wherever they change (and
+    /// swapped with them): the base stage asks most near-base sub-grains only whether they
+    /// have any memory, and reading a byte array for that instead of the 200-byte slots
+    /// keeps a wide box's base stage out of slots it does not use.
+    pub(crate) base_mem_n: Vec<u8>,
+    pub(crate) base_next_n: Vec<u8>,
     /// Some impulse was recorded this step.
     pub(crate) impulses: bool,
     /// The sub-grains given an impulse this step (with repeats, in no order): the impulse
@@ -302,6 +308,8 @@ impl World {
             pair_active: Vec::new(),
             base_mem: vec![BaseSlot::default(); ns],
             base_next: vec![BaseSlot::default(); ns],
+            base_mem_n: vec![0; ns],
+            base_next_n: vec![0; ns],
             impulses: false,
             kicked: Vec::new(),
             impulse_steps: 0,
@@ -346,6 +354,8 @@ impl World {
         for q in f..f + gr.n[g] as usize {
             self.base_mem[q] = BaseSlot::default();
             self.base_next[q] = BaseSlot::default();
+            self.base_mem_n[q] = 0;
+            self.base_next_n[q] = 0;
         }
     }
 
@@ -521,10 +531,17 @@ impl World {
             self.rebuild_neighbors(drive.y)?;
         }
         clock.lap(&mut self.times.neighbours);
-        self.forces_timed(drive, &mut clock);
-        let ok = match &mut self.gear {
-            None => integrate::verlet_correct(&mut self.grains, dt, self.rotating),
-            Some(gear) => gear.correct(&mut self.grains, dt, self.rotating),
+        let ok = if fused {
+            // The body forces in the corrector's pass (timed with it).
+            self.contact_forces_timed(drive, &mut clock);
+            let (grav, c, v_frame) = self.body_terms(drive);
+            integrate::verlet_body_correct_monomers(&mut self.grains, &self.subs.fx, &self.subs.fy, grav, c, v_frame, dt)
+        } else {
+            self.forces_timed(drive, &mut clock);
+            match &mut self.gear {
+                None => integrate::verlet_correct(&mut self.grains, dt, self.rotating),
+                Some(gear) => gear.correct(&mut self.grains, dt, self.rotating),
+            }
         };
         if self.impulses {
             self.apply_impulses();
@@ -557,6 +574,13 @@ impl World {
     }
 
     fn forces_timed(&mut self, drive: DriveState, clock: &mut Clock) {
+        self.contact_forces_timed(drive, clock);
+        self.body_forces(drive);
+        clock.lap(&mut self.times.body);
+    }
+
+    /// The pair and base stages: the sub-grains' contact forces.
+    fn contact_forces_timed(&mut self, drive: DriveState, clock: &mut Clock) {
         self.subs.fx.fill(0.0);
         self.subs.fy.fill(0.0);
         if self.contact_point {
@@ -566,8 +590,16 @@ impl World {
         clock.lap(&mut self.times.pairs);
         self.base_forces(drive);
         clock.lap(&mut self.times.base);
-        self.body_forces(drive);
-        clock.lap(&mut self.times.body);
+    }
+
+    /// (gravity, drag coefficient, velocity of the drag's frame) of the body stage.
+    fn body_terms(&self, drive: DriveState) -> (f64, f64, f64) {
+        let m = &self.model;
+        let v_frame = match m.drag_frame {
+            DragFrame::Lab => 0.0,
+            DragFrame::Base => drive.v,
+        };
+        (m.gravity, m.drag, v_frame)
     }
 
     /// Sub-grain positions and (predicted) velocities from their grain's pose.
@@ -677,8 +709,9 @@ impl World {
         if self.ec {
             let nl = &self.neighbors;
             let np = nl.len();
+            // Filled by one pass of pushes (a resize first wrote every 40-byte memory twice).
             self.pair_mem.clear();
-            self.pair_mem.resize(np, Mem::default());
+            self.pair_mem.reserve(np);
             let none = Mem::default();
             // Each new pair looks for its memory among the first LOOKAHEAD active contacts of
             // its first sub-grain, by selects rather than branches (past the group's end the
@@ -700,7 +733,7 @@ impl World {
                     found = e.1;
                 }
                 let src = if found == u32::MAX { &none } else { &old.mem[found as usize] };
-                self.pair_mem[p] = *src;
+                self.pair_mem.push(*src);
             }
             self.sync_pair_active();
         }
@@ -719,6 +752,8 @@ impl World {
             if !(y[k] < lim) {
                 self.base_mem[k].n = 0;
                 self.base_next[k].n = 0;
+                self.base_mem_n[k] = 0;
+                self.base_next_n[k] = 0;
             }
         }
         self.near_base.clear();
@@ -963,11 +998,14 @@ impl World {
             let yr = s.y[k] - drive.y;
             if yr >= reach {
                 if ec {
-                    if self.base_mem[k].n > 0 && base_events(&self.base_mem[k], &BaseSlot::default(), k, s, event_range, pair.range, dt) {
+                    if self.base_mem_n[k] > 0 && base_events(&self.base_mem[k], &BaseSlot::default(), k, s, event_range, pair.range, dt) {
                         any_kick = true;
                         self.kicked.push(k as u32);
                     }
-                    self.base_next[k].n = 0;
+                    if self.base_next_n[k] > 0 {
+                        self.base_next[k].n = 0;
+                        self.base_next_n[k] = 0;
+                    }
                 }
                 continue;
             }
@@ -1066,7 +1104,8 @@ impl World {
             if contact_point {
                 s.tq[k] += tq;
             }
-            if ec && (cur.n > 0 || self.base_mem[k].n > 0) && base_events(&self.base_mem[k], cur, k, s, event_range, pair.range, dt) {
+            self.base_next_n[k] = cur.n;
+            if ec && (cur.n > 0 || self.base_mem_n[k] > 0) && base_events(&self.base_mem[k], cur, k, s, event_range, pair.range, dt) {
                 any_kick = true;
                 self.kicked.push(k as u32);
             }
@@ -1076,6 +1115,7 @@ impl World {
         }
         if ec {
             std::mem::swap(&mut self.base_mem, &mut self.base_next);
+            std::mem::swap(&mut self.base_mem_n, &mut self.base_next_n);
         }
         self.impulses |= any_kick;
         self.min_base_distance = min_s;
@@ -1157,16 +1197,12 @@ impl World {
 
     /// Reduce sub-grain forces onto the grains; add gravity and the wall drag.
     fn body_forces(&mut self, drive: DriveState) {
+        let (grav, c, v_frame) = self.body_terms(drive);
         let m = &self.model;
         let g = &mut self.grains;
         let s = &self.subs;
-        let (grav, c) = (m.gravity, m.drag);
         let c_rot = if m.rotation_drag { c } else { 0.0 };
         let contact_point = self.contact_point;
-        let v_frame = match m.drag_frame {
-            DragFrame::Lab => 0.0,
-            DragFrame::Base => drive.v,
-        };
         if !self.rotating {
             let n = g.len();
             let (sfx, sfy, mass, pvx, pvy) = (&s.fx[..n], &s.fy[..n], &g.mass[..n], &g.pvx[..n], &g.pvy[..n]);
