@@ -670,8 +670,12 @@ impl World {
             old.active.clear();
             old.active.resize(np, 0);
             let mut m = 0;
+            // The active flags from their bits (the same, by the invariant of `pair_active`):
+            // a wide box's 40-byte memories are not all read to learn one flag each.
+            let bits_active = &self.pair_active;
             for p in 0..np {
-                let active = self.pair_mem[p].active;
+                let active = bits::get(bits_active, p);
+                debug_assert_eq!(active, self.pair_mem[p].active);
                 old.start[nl.i[p] as usize + 1] += active as u32;
                 // The active pairs in order: m ≤ p < np.
                 old.active[m] = p as u32;
@@ -713,6 +717,10 @@ impl World {
             self.pair_mem.clear();
             self.pair_mem.reserve(np);
             let none = Mem::default();
+            // `pair_active` filled as the memories are (instead of a pass over them after).
+            self.pair_active.clear();
+            self.pair_active.reserve(bits::words(np));
+            let mut word = 0u64;
             // Each new pair looks for its memory among the first LOOKAHEAD active contacts of
             // its first sub-grain, by selects rather than branches (past the group's end the
             // entries belong to the next group or are the padding: masked off by the count);
@@ -734,8 +742,14 @@ impl World {
                 }
                 let src = if found == u32::MAX { &none } else { &old.mem[found as usize] };
                 self.pair_mem.push(*src);
+                // Its bit: the memories found are all active ones, `none` is not.
+                word |= ((found != u32::MAX) as u64) << (p % 64);
+                if p % 64 == 63 || p + 1 == np {
+                    self.pair_active.push(word);
+                    word = 0;
+                }
             }
-            self.sync_pair_active();
+            debug_assert!(self.pair_active_in_sync());
         }
         self.remap = old;
         let lim = self.drive.amplitude
@@ -940,8 +954,12 @@ impl World {
                 fys[j] -= fy;
                 let el = law.km * (r - d);
                 let now = Mem { active: true, d, vn: vx * nx + vy * ny, damp: (fx - el * nx, fy - el * ny) };
-                // A contact that began this step: its bit set (a continuing one has it).
-                let k = if mem[p].active {
+                // A contact that began this step: its bit set (a continuing one has it). The
+                // bit, not the memory, is asked (the same by the invariant of `pair_active`):
+                // then the memory is only written, and a wide box's step does not wait for
+                // it to come from beyond the cache.
+                debug_assert_eq!(bits::get(active, p), mem[p].active);
+                let k = if bits::get(active, p) {
                     None
                 } else {
                     bits::set(active, p);
