@@ -936,8 +936,20 @@ impl World {
             unsafe { hits.set_len(m) };
         }
         let mut any = false;
+        // The word of `active` that holds the bit of the current pair, kept in a register
+        // while the hits (in list order) stay in it: written back when they leave it. (Set
+        // and cleared in memory, each hit's read waited for the last hit's write.)
+        let (mut wi, mut word) = (usize::MAX, 0u64);
         for &p in hits.iter() {
             let p = p as usize;
+            if p / 64 != wi {
+                if wi != usize::MAX {
+                    active[wi] = word;
+                }
+                wi = p / 64;
+                word = active[wi];
+            }
+            let bit = 1u64 << (p % 64);
             let (i, j) = (pi[p] as usize, pj[p] as usize);
             assert!(i < n && j < n);
             let rx = x[i] - x[j] + shift[p];
@@ -958,11 +970,11 @@ impl World {
                 // bit, not the memory, is asked (the same by the invariant of `pair_active`):
                 // then the memory is only written, and a wide box's step does not wait for
                 // it to come from beyond the cache.
-                debug_assert_eq!(bits::get(active, p), mem[p].active);
-                let k = if bits::get(active, p) {
+                debug_assert_eq!(word & bit != 0, mem[p].active);
+                let k = if word & bit != 0 {
                     None
                 } else {
-                    bits::set(active, p);
+                    word |= bit;
                     ce::entry(r, &now, dt)
                 };
                 mem[p] = now;
@@ -970,7 +982,7 @@ impl World {
             } else {
                 // Listed only because it was in contact: it has just left.
                 mem[p].active = false;
-                bits::clear(active, p);
+                word &= !bit;
                 ce::exit(r, &mem[p], dt)
             };
             if let Some((jx, jy)) = kick {
@@ -981,6 +993,9 @@ impl World {
                 any = true;
                 kicked.extend([i as u32, j as u32]);
             }
+        }
+        if wi != usize::MAX {
+            active[wi] = word;
         }
         self.impulses |= any;
     }
@@ -1470,5 +1485,51 @@ mod tests {
             eprintln!("{name}: {} builds, {aged} steps on a list kept past the classic test", w.neighbors.builds - builds0);
             assert!(aged > 0, "{name}: the relaxed test never applied");
         }
+    }
+
+    /// The byte mirrors of the base slots' counts agree with the slots.
+    fn base_counts_in_sync(w: &World) -> bool {
+        (0..w.subs.len()).all(|k| w.base_mem_n[k] == w.base_mem[k].n && w.base_next_n[k] == w.base_next[k].n)
+    }
+
+    /// A scene from `BY_COLUMN_FROM` sub-grains on is numbered in x order and listed by
+    /// column: the same pairs as by rows, and a trajectory that differs from the row-ordered
+    /// one only by the rounding of the force sums in their other order.
+    #[test]
+    fn a_large_scene_is_listed_by_column_and_moves_as_by_rows() {
+        use crate::sim::neighbors::BY_COLUMN_FROM;
+        let scene = crate::perf::wide_scene(BY_COLUMN_FROM + 1000).unwrap();
+        let mut col = World::new(&scene).unwrap();
+        assert!(col.neighbors.by_column);
+        assert!(col.grains.x.windows(2).all(|w| w[0] <= w[1]), "grains not numbered in x order");
+        let small = World::new(&Scene::load("table1-1-monomers").unwrap()).unwrap();
+        assert!(!small.neighbors.by_column);
+        assert!(!small.grains.x.windows(2).all(|w| w[0] <= w[1]), "a preset renumbered");
+        let mut row = col.clone();
+        row.neighbors.by_column = false;
+        row.refresh().unwrap();
+        col.refresh().unwrap();
+        let pairs = |w: &World| {
+            let mut v: Vec<(u32, u32)> = w.neighbors.i.iter().copied().zip(w.neighbors.j.iter().copied()).collect();
+            v.sort_unstable();
+            v
+        };
+        assert_eq!(pairs(&col), pairs(&row));
+        assert_ne!(col.neighbors.i, row.neighbors.i, "the same order both ways");
+        let mut worst = 0.0f64;
+        for step in 0..3000 {
+            col.step().unwrap();
+            row.step().unwrap();
+            if step % 250 == 0 {
+                assert!(base_counts_in_sync(&col) && base_counts_in_sync(&row), "base slot counts out of sync at step {step}");
+                assert!(col.pair_active_in_sync() && row.pair_active_in_sync());
+            }
+            for k in 0..col.grains.len() {
+                worst = worst.max((col.grains.x[k] - row.grains.x[k]).abs()).max((col.grains.y[k] - row.grains.y[k]).abs());
+            }
+        }
+        eprintln!("largest position difference by column against by rows over 3000 steps: {worst:e}");
+        assert!(worst < 1e-9, "by column and by rows apart by {worst}");
+        assert!(col.neighbors.builds > 20 && col.near_base_count() > 0);
     }
 }
