@@ -763,12 +763,13 @@ impl World {
         let y = &self.subs.y[..];
         for &k in &self.near_base {
             let k = k as usize;
-            if !(y[k] < lim) {
-                self.base_mem[k].n = 0;
-                self.base_next[k].n = 0;
-                self.base_mem_n[k] = 0;
-                self.base_next_n[k] = 0;
+            if y[k] < lim {
+                continue;
             }
+            self.base_mem[k].n = 0;
+            self.base_next[k].n = 0;
+            self.base_mem_n[k] = 0;
+            self.base_next_n[k] = 0;
         }
         self.near_base.clear();
         // Below each sub-grain not listed near the base, the floor it must stay above in the
