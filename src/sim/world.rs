@@ -1499,38 +1499,47 @@ mod tests {
     #[test]
     fn a_large_scene_is_listed_by_column_and_moves_as_by_rows() {
         use crate::sim::neighbors::BY_COLUMN_FROM;
-        let scene = crate::perf::wide_scene(BY_COLUMN_FROM + 1000).unwrap();
-        let mut col = World::new(&scene).unwrap();
-        assert!(col.neighbors.by_column);
-        assert!(col.grains.x.windows(2).all(|w| w[0] <= w[1]), "grains not numbered in x order");
         let small = World::new(&Scene::load("table1-1-monomers").unwrap()).unwrap();
         assert!(!small.neighbors.by_column);
         assert!(!small.grains.x.windows(2).all(|w| w[0] <= w[1]), "a preset renumbered");
-        let mut row = col.clone();
-        row.neighbors.by_column = false;
-        row.refresh().unwrap();
-        col.refresh().unwrap();
-        let pairs = |w: &World| {
-            let mut v: Vec<(u32, u32)> = w.neighbors.i.iter().copied().zip(w.neighbors.j.iter().copied()).collect();
-            v.sort_unstable();
-            v
-        };
-        assert_eq!(pairs(&col), pairs(&row));
-        assert_ne!(col.neighbors.i, row.neighbors.i, "the same order both ways");
-        let mut worst = 0.0f64;
-        for step in 0..3000 {
-            col.step().unwrap();
-            row.step().unwrap();
-            if step % 250 == 0 {
-                assert!(base_counts_in_sync(&col) && base_counts_in_sync(&row), "base slot counts out of sync at step {step}");
-                assert!(col.pair_active_in_sync() && row.pair_active_in_sync());
+        // Monomers, and dimers (sub-grains outside [0, Λ), rotation) in a box 26 times
+        // Table I's.
+        let mut dimers = Scene::load("table1-2-dimers").unwrap();
+        dimers.species[0].count *= 26;
+        dimers.container.width *= 26.0;
+        dimers.base.teeth *= 26;
+        for scene in [crate::perf::wide_scene(BY_COLUMN_FROM + 1000).unwrap(), dimers] {
+            let name = scene.name.clone();
+            assert!(scene.sub_grains() >= BY_COLUMN_FROM);
+            let mut col = World::new(&scene).unwrap();
+            assert!(col.neighbors.by_column);
+            assert!(col.grains.x.windows(2).all(|w| w[0] <= w[1]), "{name}: grains not numbered in x order");
+            let mut row = col.clone();
+            row.neighbors.by_column = false;
+            row.refresh().unwrap();
+            col.refresh().unwrap();
+            let pairs = |w: &World| {
+                let mut v: Vec<(u32, u32)> = w.neighbors.i.iter().copied().zip(w.neighbors.j.iter().copied()).collect();
+                v.sort_unstable();
+                v
+            };
+            assert_eq!(pairs(&col), pairs(&row), "{name}");
+            assert_ne!(col.neighbors.i, row.neighbors.i, "{name}: the same order both ways");
+            let mut worst = 0.0f64;
+            for step in 0..3000 {
+                col.step().unwrap();
+                row.step().unwrap();
+                if step % 250 == 0 {
+                    assert!(base_counts_in_sync(&col) && base_counts_in_sync(&row), "{name}: base slot counts out of sync at step {step}");
+                    assert!(col.pair_active_in_sync() && row.pair_active_in_sync(), "{name}");
+                }
+                for k in 0..col.grains.len() {
+                    worst = worst.max((col.grains.x[k] - row.grains.x[k]).abs()).max((col.grains.y[k] - row.grains.y[k]).abs());
+                }
             }
-            for k in 0..col.grains.len() {
-                worst = worst.max((col.grains.x[k] - row.grains.x[k]).abs()).max((col.grains.y[k] - row.grains.y[k]).abs());
-            }
+            eprintln!("{name}: largest position difference by column against by rows over 3000 steps: {worst:e}");
+            assert!(worst < 1e-9, "{name}: by column and by rows apart by {worst}");
+            assert!(col.neighbors.builds > 20 && col.near_base_count() > 0, "{name}");
         }
-        eprintln!("largest position difference by column against by rows over 3000 steps: {worst:e}");
-        assert!(worst < 1e-9, "by column and by rows apart by {worst}");
-        assert!(col.neighbors.builds > 20 && col.near_base_count() > 0);
     }
 }
