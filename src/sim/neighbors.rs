@@ -320,6 +320,12 @@ impl NeighborList {
         self.bound = top(&self.i).max(top(&self.j));
     }
 
+    /// The state the rebuild test compares against: positions at the last build, the floors
+    /// and the moving frame's height then (see `floor`).
+    pub fn reference(&self) -> (&[f64], &[f64], &[f64], f64) {
+        (&self.x_ref, &self.y_ref, &self.floor, self.frame_ref)
+    }
+
     /// One more than the largest sub-grain index in the list (0 when empty).
     pub fn bound(&self) -> u32 {
         self.bound
