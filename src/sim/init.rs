@@ -2,15 +2,15 @@
 //! random x and orientation, each resting just above everything already placed beneath it
 //! (a rain deposit), all above the reach of the base at any drive phase. No two sub-grains of
 //! different grains start closer than r_g. The grains start at rest and fall onto the
-//! vibrating base during the transient. Scenes of [`BY_COLUMN_FROM`] sub-grains or more are
-//! numbered in x order after the drop (the same placement), so that neighbours lie near each
-//! other in memory.
+//! vibrating base during the transient. Large scenes ([`super::neighbors::is_large`]: 4096
+//! sub-grains or more) are numbered in x order after the drop (the same placement), so that
+//! neighbours lie near each other in memory.
 
 use super::rng::SplitMix64;
 use crate::model::grain;
 use crate::scene::Scene;
 use glam::DVec2;
-use super::neighbors::BY_COLUMN_FROM;
+use super::neighbors::is_large;
 
 /// A placed grain: species index, sub-grain count, centre of mass and angle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -72,7 +72,7 @@ pub fn place(scene: &Scene) -> Vec<Placed> {
         }
         out.push(Placed { species: sp, n, x, y, theta });
     }
-    if scene.sub_grains() >= BY_COLUMN_FROM {
+    if is_large(scene.sub_grains()) {
         out.sort_by(|a, b| a.x.total_cmp(&b.x));
     }
     out

@@ -89,15 +89,33 @@ pub fn verlet_correct(g: &mut Grains, dt: f64, rotating: bool) -> bool {
 }
 }
 
+/// Gravity and the drag of the body stage: `grav`, the drag coefficient `c` and the velocity
+/// `v_frame` of the frame the drag is relative to (up, 0 in the lab frame).
+#[derive(Clone, Copy, Debug)]
+pub struct BodyTerms {
+    pub grav: f64,
+    pub c: f64,
+    pub v_frame: f64,
+}
+
+impl BodyTerms {
+    /// The force on a grain of mass `m` moving at (`pvx`, `pvy`) whose contacts sum to
+    /// (`fx`, `fy`).
+    #[inline(always)]
+    pub fn force(&self, fx: f64, fy: f64, m: f64, pvx: f64, pvy: f64) -> (f64, f64) {
+        let Self { grav, c, v_frame } = *self;
+        (fx - c * m * pvx, fy - m * grav - c * m * (pvy - v_frame))
+    }
+}
+
 dispatch! {
 /// The body stage and [`verlet_correct`] in one pass, for a scene of monomers only (grain k
-/// is sub-grain k): the grain force from the sub-grain's contact force `sfx`, `sfy` with
-/// gravity `grav` and drag `c` (relative to a frame moving up at `v_frame`), stored, and the
+/// is sub-grain k): the grain force from the sub-grain's contact force `sfx`, `sfy` and
+/// the body terms `b`, stored, and the
 /// velocities corrected with it. The same arithmetic in the same order as the two passes,
 /// so the same bits; the grain arrays are read once instead of twice (a wide box streams
 /// them from beyond the L2 cache). Returns false if any new velocity is not finite.
-#[allow(clippy::too_many_arguments)]
-pub fn verlet_body_correct_monomers(g: &mut Grains, sfx: &[f64], sfy: &[f64], grav: f64, c: f64, v_frame: f64, dt: f64) -> bool {
+pub fn verlet_body_correct_monomers(g: &mut Grains, sfx: &[f64], sfy: &[f64], b: BodyTerms, dt: f64) -> bool {
     let h = 0.5 * dt;
     let n = g.len();
     let (sfx, sfy, mass, inv) = (&sfx[..n], &sfy[..n], &g.mass[..n], &g.inv_mass[..n]);
@@ -106,9 +124,7 @@ pub fn verlet_body_correct_monomers(g: &mut Grains, sfx: &[f64], sfy: &[f64], gr
     let (vx, vy, ax, ay) = (&mut g.vx[..n], &mut g.vy[..n], &mut g.ax[..n], &mut g.ay[..n]);
     let mut bad = false;
     for k in 0..n {
-        let m = mass[k];
-        let fxk = sfx[k] - c * m * pvx[k];
-        let fyk = sfy[k] - m * grav - c * m * (pvy[k] - v_frame);
+        let (fxk, fyk) = b.force(sfx[k], sfy[k], mass[k], pvx[k], pvy[k]);
         fx[k] = fxk;
         fy[k] = fyk;
         let anx = fxk * inv[k];

@@ -52,6 +52,12 @@ use super::simd::dispatch;
 /// preset and test scene is far below it, so their results do not depend on it.
 pub const BY_COLUMN_FROM: usize = 4096;
 
+/// Whether a scene of `sub_grains` sub-grains is large: listed by column, and numbered in x
+/// order at the drop ([`crate::sim::init::place`]). The one place this is decided.
+pub fn is_large(sub_grains: usize) -> bool {
+    sub_grains >= BY_COLUMN_FROM
+}
+
 impl NeighborList {
     pub fn new(r_g: f64, skin: f64) -> Self {
         Self { cutoff: r_g + skin, skin, ..Default::default() }

@@ -326,7 +326,7 @@ impl World {
             backstops: 0,
         };
         w.leak_depth = w.model.r_g;
-        w.neighbors.by_column = ns >= super::neighbors::BY_COLUMN_FROM;
+        w.neighbors.by_column = super::neighbors::is_large(ns);
         w.refresh()?;
         Ok(w)
     }
@@ -534,8 +534,8 @@ impl World {
         let ok = if fused {
             // The body forces in the corrector's pass (timed with it).
             self.contact_forces_timed(drive, &mut clock);
-            let (grav, c, v_frame) = self.body_terms(drive);
-            integrate::verlet_body_correct_monomers(&mut self.grains, &self.subs.fx, &self.subs.fy, grav, c, v_frame, dt)
+            let b = self.body_terms(drive);
+            integrate::verlet_body_correct_monomers(&mut self.grains, &self.subs.fx, &self.subs.fy, b, dt)
         } else {
             self.forces_timed(drive, &mut clock);
             match &mut self.gear {
@@ -592,14 +592,14 @@ impl World {
         clock.lap(&mut self.times.base);
     }
 
-    /// (gravity, drag coefficient, velocity of the drag's frame) of the body stage.
-    fn body_terms(&self, drive: DriveState) -> (f64, f64, f64) {
+    /// Gravity and drag of the body stage with the drive in state `drive`.
+    fn body_terms(&self, drive: DriveState) -> integrate::BodyTerms {
         let m = &self.model;
         let v_frame = match m.drag_frame {
             DragFrame::Lab => 0.0,
             DragFrame::Base => drive.v,
         };
-        (m.gravity, m.drag, v_frame)
+        integrate::BodyTerms { grav: m.gravity, c: m.drag, v_frame }
     }
 
     /// Sub-grain positions and (predicted) velocities from their grain's pose.
@@ -1231,16 +1231,16 @@ impl World {
 
     /// Reduce sub-grain forces onto the grains; add gravity and the wall drag.
     fn body_forces(&mut self, drive: DriveState) {
-        let (grav, c, v_frame) = self.body_terms(drive);
+        let b = self.body_terms(drive);
         let m = &self.model;
         let g = &mut self.grains;
         let s = &self.subs;
-        let c_rot = if m.rotation_drag { c } else { 0.0 };
+        let c_rot = if m.rotation_drag { b.c } else { 0.0 };
         let contact_point = self.contact_point;
         if !self.rotating {
             let n = g.len();
             let (sfx, sfy, mass, pvx, pvy) = (&s.fx[..n], &s.fy[..n], &g.mass[..n], &g.pvx[..n], &g.pvy[..n]);
-            body_forces_monomers(&mut g.fx[..n], &mut g.fy[..n], sfx, sfy, mass, pvx, pvy, grav, c, v_frame);
+            body_forces_monomers(&mut g.fx[..n], &mut g.fy[..n], sfx, sfy, mass, pvx, pvy, b);
             return;
         }
         for gi in 0..g.len() {
@@ -1255,9 +1255,7 @@ impl World {
             if contact_point {
                 tq += s.tq[f..f + n].iter().sum::<f64>();
             }
-            let mass = g.mass[gi];
-            g.fx[gi] = fx - c * mass * g.pvx[gi];
-            g.fy[gi] = fy - mass * grav - c * mass * (g.pvy[gi] - v_frame);
+            (g.fx[gi], g.fy[gi]) = b.force(fx, fy, g.mass[gi], g.pvx[gi], g.pvy[gi]);
             g.torque[gi] = tq - c_rot * g.point_inertia[gi] * g.pomega[gi];
         }
     }
@@ -1344,16 +1342,12 @@ fn body_forces_monomers(
     mass: &[f64],
     pvx: &[f64],
     pvy: &[f64],
-    grav: f64,
-    c: f64,
-    v_frame: f64,
+    b: integrate::BodyTerms,
 ) {
     let n = fx.len();
     let (fy, sfx, sfy, mass, pvx, pvy) = (&mut fy[..n], &sfx[..n], &sfy[..n], &mass[..n], &pvx[..n], &pvy[..n]);
     for k in 0..n {
-        let m = mass[k];
-        fx[k] = sfx[k] - c * m * pvx[k];
-        fy[k] = sfy[k] - m * grav - c * m * (pvy[k] - v_frame);
+        (fx[k], fy[k]) = b.force(sfx[k], sfy[k], mass[k], pvx[k], pvy[k]);
     }
 }
 }
