@@ -125,7 +125,7 @@ impl World {
             }),
             contacts: hash_of(|e| {
                 e.put(&self.pair_mem);
-                e.put(&self.base_mem);
+                e.put(&self.base_mem_by_sub());
                 e.put(&self.near_base);
                 e.put(&self.backstops);
             }),
@@ -173,7 +173,7 @@ impl World {
         e.put(&self.near_base);
         e.put(&self.gear);
         e.put(&self.pair_mem);
-        e.put(&self.base_mem);
+        e.put(&self.base_mem_by_sub());
         e.put(&self.impulses);
         e.put(&(self.min_base_distance, self.deepest_sub, self.leak_depth, self.backstops));
     }
@@ -239,12 +239,23 @@ impl World {
             check_len("the pair contact memory", w.pair_mem.len(), pairs)?;
         }
         w.sync_pair_active();
-        d.into(&mut w.base_mem)?;
-        check_len("the base contact memory", w.base_mem.len(), ns)?;
+        let mut by_sub: Vec<BaseSlot> = Vec::new();
+        d.into(&mut by_sub)?;
+        check_len("the base contact memory", by_sub.len(), ns)?;
+        // Held in near-base order (`World::base_mem`); none for a sub-grain off that list.
+        let mut listed = vec![false; ns];
+        for &k in &w.near_base {
+            listed[k as usize] = true;
+        }
+        if let Some(k) = (0..ns).find(|&k| !listed[k] && by_sub[k].n > 0) {
+            return Err(format!("base contact memory for sub-grain {k}, which is not listed near the base"));
+        }
+        w.base_mem = w.near_base.iter().map(|&k| by_sub[k as usize]).collect();
+        let nn = w.near_base.len();
         w.base_next.clear();
-        w.base_next.resize(ns, Default::default());
+        w.base_next.resize(nn, Default::default());
         w.base_mem_n = w.base_mem.iter().map(|m| m.n).collect();
-        w.base_next_n = vec![0; ns];
+        w.base_next_n = vec![0; nn];
         d.into(&mut w.impulses)?;
         // Impulses pending between steps (not written by a run: the impulse stage clears them
         // within the step), listed for that stage as the force stages would have.

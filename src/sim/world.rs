@@ -194,10 +194,14 @@ pub struct World {
     /// instead of a 40-byte memory per pair, every step). Kept equal to the memories
     /// wherever they change (`sync_pair_active` after a rebuild or a restore).
     pub pair_active: Vec<u64>,
+    /// The base contacts of the last step: slot q for sub-grain `near_base[q]` (the
+    /// near-base sub-grains' slots side by side, so that the base stage walks them in
+    /// order; [`World::base_mem_by_sub`] gives them by sub-grain).
     pub(crate) base_mem: Vec<BaseSlot>,
     /// This step's base contacts while the base stage runs (then swapped with `base_mem`):
     /// written in place, so that no slot is built on the stack and copied. Slots of
-    /// sub-grains not in `near_base` are empty in both (cleared at every rebuild).
+    /// Indexed as `base_mem`; its contents between steps are not used (each slot is emptied
+    /// before it is filled).
     pub(crate) base_next: Vec<BaseSlot>,
     /// `base_mem[k].n` and `base_next[k].n`, kept equal to them wherever they change (and
     /// swapped with them): the base stage asks most near-base sub-grains only whether they
@@ -205,6 +209,9 @@ pub struct World {
     /// keeps a wide box's base stage out of slots it does not use.
     pub(crate) base_mem_n: Vec<u8>,
     pub(crate) base_next_n: Vec<u8>,
+    /// Scratch of the base slots' remap at a rebuild: the old slot of each sub-grain
+    /// (`u32::MAX` for none, and all `u32::MAX` between rebuilds).
+    slot_of: Vec<u32>,
     /// Some impulse was recorded this step.
     pub(crate) impulses: bool,
     /// The sub-grains given an impulse this step (with repeats, in no order): the impulse
@@ -306,10 +313,11 @@ impl World {
             contact_point: scene.model.shear_at == ShearAt::Contact,
             pair_mem: Vec::new(),
             pair_active: Vec::new(),
-            base_mem: vec![BaseSlot::default(); ns],
-            base_next: vec![BaseSlot::default(); ns],
-            base_mem_n: vec![0; ns],
-            base_next_n: vec![0; ns],
+            base_mem: Vec::new(),
+            base_next: Vec::new(),
+            base_mem_n: Vec::new(),
+            base_next_n: Vec::new(),
+            slot_of: vec![u32::MAX; ns],
             impulses: false,
             kicked: Vec::new(),
             impulse_steps: 0,
@@ -351,7 +359,9 @@ impl World {
         gr.omega[g] = 0.0;
         gr.image[g] = 0;
         let f = gr.first[g] as usize;
-        for q in f..f + gr.n[g] as usize {
+        for k in f..f + gr.n[g] as usize {
+            // Its slots, if it is listed near the base (the list is in index order).
+            let Ok(q) = self.near_base.binary_search(&(k as u32)) else { continue };
             self.base_mem[q] = BaseSlot::default();
             self.base_next[q] = BaseSlot::default();
             self.base_mem_n[q] = 0;
@@ -486,6 +496,16 @@ impl World {
     /// reach of the profile at any drive phase).
     pub fn near_base_count(&self) -> usize {
         self.near_base.len()
+    }
+
+    /// The base contacts of the last step by sub-grain (empty for a sub-grain not near the
+    /// base): the layout of checkpoints and state hashes.
+    pub fn base_mem_by_sub(&self) -> Vec<BaseSlot> {
+        let mut all = vec![BaseSlot::default(); self.subs.len()];
+        for (slot, &k) in self.base_mem.iter().zip(&self.near_base) {
+            all[k as usize] = *slot;
+        }
+        all
     }
 
     /// True when some grain has a rotational degree of freedom (otherwise the step skips all
@@ -755,25 +775,14 @@ impl World {
         let lim = self.drive.amplitude
             + self.profile.reach(self.model.wall_range, self.model.r_g)
             + 0.5 * self.neighbors.skin;
-        // Sub-grains leaving the near-base list are not tested against the base until the
-        // next rebuild: their contact slots are emptied. (A sub-grain in contact at the last
-        // step lies below A + reach < lim: nothing is lost.) Only the old list's can hold
-        // anything: the slots of every other sub-grain are empty already (kept so since
-        // the start), so the other 80% of the 200-byte slots are not touched.
-        let y = &self.subs.y[..];
-        for &k in &self.near_base {
-            let k = k as usize;
-            if y[k] < lim {
-                continue;
-            }
-            self.base_mem[k].n = 0;
-            self.base_next[k].n = 0;
-            self.base_mem_n[k] = 0;
-            self.base_next_n[k] = 0;
+        // The old list's slot of each sub-grain on it, for the remap below.
+        let old_near = std::mem::take(&mut self.near_base);
+        for (q, &k) in old_near.iter().enumerate() {
+            self.slot_of[k as usize] = q as u32;
         }
-        self.near_base.clear();
         // Below each sub-grain not listed near the base, the floor it must stay above in the
         // base's frame until the next rebuild (see NeighborList::needs_rebuild).
+        let y = &self.subs.y[..];
         let half_skin = 0.5 * self.neighbors.skin;
         self.neighbors.frame_ref = drive_y;
         let floor = &mut self.neighbors.floor;
@@ -786,6 +795,38 @@ impl World {
                 *f = yk - half_skin;
             }
         }
+        // The slots follow their sub-grains to their new places (filled in `base_next`,
+        // then swapped in). A sub-grain leaving the list is not tested against the base until
+        // the next rebuild: its memory is dropped (one in contact at the last step lies below
+        // A + reach < lim: nothing is lost). Only slots with contacts are copied.
+        let nn = self.near_base.len();
+        self.base_next.resize(nn, BaseSlot::default());
+        self.base_next_n.clear();
+        self.base_next_n.resize(nn, 0);
+        for (q, &k) in self.near_base.iter().enumerate() {
+            let old = self.slot_of[k as usize];
+            let from = (old != u32::MAX && self.base_mem_n[old as usize] > 0).then_some(old as usize);
+            match from {
+                Some(o) => {
+                    self.base_next[q] = self.base_mem[o];
+                    self.base_next_n[q] = self.base_mem_n[o];
+                }
+                None => self.base_next[q].n = 0,
+            }
+        }
+        for &k in &old_near {
+            self.slot_of[k as usize] = u32::MAX;
+        }
+        std::mem::swap(&mut self.base_mem, &mut self.base_next);
+        std::mem::swap(&mut self.base_mem_n, &mut self.base_next_n);
+        // The new `base_next`: every slot empty, its counts 0.
+        self.base_next.truncate(nn);
+        self.base_next.resize(nn, BaseSlot::default());
+        for slot in &mut self.base_next {
+            slot.n = 0;
+        }
+        self.base_next_n.clear();
+        self.base_next_n.resize(nn, 0);
         Ok(())
     }
 
@@ -1027,18 +1068,18 @@ impl World {
         let backstop = -self.model.wall_backstop + if self.gear.is_some() { 0.01 } else { 0.0 };
         self.backstop_hits.clear();
         let mut any_kick = false;
-        for &k in &self.near_base {
+        for (q, &k) in self.near_base.iter().enumerate() {
             let k = k as usize;
             let yr = s.y[k] - drive.y;
             if yr >= reach {
                 if ec {
-                    if self.base_mem_n[k] > 0 && base_events(&self.base_mem[k], &BaseSlot::default(), k, s, event_range, pair.range, dt) {
+                    if self.base_mem_n[q] > 0 && base_events(&self.base_mem[q], &BaseSlot::default(), k, s, event_range, pair.range, dt) {
                         any_kick = true;
                         self.kicked.push(k as u32);
                     }
-                    if self.base_next_n[k] > 0 {
-                        self.base_next[k].n = 0;
-                        self.base_next_n[k] = 0;
+                    if self.base_next_n[q] > 0 {
+                        self.base_next[q].n = 0;
+                        self.base_next_n[q] = 0;
                     }
                 }
                 continue;
@@ -1048,7 +1089,7 @@ impl World {
             let spin = if contact_point { g.pomega[s.grain[k] as usize] } else { 0.0 };
             let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
             let mut touched = false;
-            let cur = &mut self.base_next[k];
+            let cur = &mut self.base_next[q];
             cur.n = 0;
             prof.for_each_contact(x, yr, face_range, |c| {
                 let (tx, ty) = (-c.ny, c.nx);
@@ -1138,8 +1179,8 @@ impl World {
             if contact_point {
                 s.tq[k] += tq;
             }
-            self.base_next_n[k] = cur.n;
-            if ec && (cur.n > 0 || self.base_mem_n[k] > 0) && base_events(&self.base_mem[k], cur, k, s, event_range, pair.range, dt) {
+            self.base_next_n[q] = cur.n;
+            if ec && (cur.n > 0 || self.base_mem_n[q] > 0) && base_events(&self.base_mem[q], cur, k, s, event_range, pair.range, dt) {
                 any_kick = true;
                 self.kicked.push(k as u32);
             }
@@ -1484,7 +1525,9 @@ mod tests {
 
     /// The byte mirrors of the base slots' counts agree with the slots.
     fn base_counts_in_sync(w: &World) -> bool {
-        (0..w.subs.len()).all(|k| w.base_mem_n[k] == w.base_mem[k].n && w.base_next_n[k] == w.base_next[k].n)
+        let n = w.near_base.len();
+        [w.base_mem.len(), w.base_next.len(), w.base_mem_n.len(), w.base_next_n.len()] == [n; 4]
+            && (0..n).all(|q| w.base_mem_n[q] == w.base_mem[q].n && w.base_next_n[q] == w.base_next[q].n)
     }
 
     /// A scene from `BY_COLUMN_FROM` sub-grains on is numbered in x order and listed by
