@@ -224,6 +224,11 @@ impl World {
         if w.near_base.iter().any(|&k| k as usize >= ns) {
             return Err("near_base names a sub-grain beyond the scene's".into());
         }
+        // In increasing order, each once, as rebuilds make it (the base slots are held in its
+        // order and `World::relocate` finds a sub-grain's slot by binary search).
+        if w.near_base.windows(2).any(|p| p[0] >= p[1]) {
+            return Err("near_base is not in increasing order".into());
+        }
         let gear: Option<Gear5> = d.get()?;
         if gear.is_some() != w.gear.is_some() {
             return Err("Gear derivatives for another integrator".into());

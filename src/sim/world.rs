@@ -199,11 +199,11 @@ pub struct World {
     /// order; [`World::base_mem_by_sub`] gives them by sub-grain).
     pub(crate) base_mem: Vec<BaseSlot>,
     /// This step's base contacts while the base stage runs (then swapped with `base_mem`):
-    /// written in place, so that no slot is built on the stack and copied. Slots of
-    /// Indexed as `base_mem`; its contents between steps are not used (each slot is emptied
-    /// before it is filled).
+    /// written in place, so that no slot is built on the stack and copied. Indexed as
+    /// `base_mem`; its contents between steps are not used (each slot is emptied before it
+    /// is filled).
     pub(crate) base_next: Vec<BaseSlot>,
-    /// `base_mem[k].n` and `base_next[k].n`, kept equal to them wherever they change (and
+    /// `base_mem[q].n` and `base_next[q].n`, kept equal to them wherever they change (and
     /// swapped with them): the base stage asks most near-base sub-grains only whether they
     /// have any memory, and reading a byte array for that instead of the 200-byte slots
     /// keeps a wide box's base stage out of slots it does not use.
@@ -360,7 +360,8 @@ impl World {
         gr.image[g] = 0;
         let f = gr.first[g] as usize;
         for k in f..f + gr.n[g] as usize {
-            // Its slots, if it is listed near the base (the list is in index order).
+            // Its slots, if it is listed near the base (the list is in increasing index
+            // order: built so, and checked so when restored).
             let Ok(q) = self.near_base.binary_search(&(k as u32)) else { continue };
             self.base_mem[q] = BaseSlot::default();
             self.base_next[q] = BaseSlot::default();
