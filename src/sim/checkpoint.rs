@@ -96,6 +96,7 @@ impl World {
     /// Per-part hashes of the dynamical state (see [`PartHashes`]).
     pub fn part_hashes(&self) -> PartHashes {
         let (g, s, nl) = (&self.grains, &self.subs, &self.neighbors);
+        let [pvx, pvy, fx, fy] = self.grain_mirrors();
         PartHashes {
             step: self.step,
             positions: hash_of(|e| {
@@ -110,16 +111,16 @@ impl World {
                 e.put(&g.vx);
                 e.put(&g.vy);
                 e.put(&g.omega);
-                e.put(&g.pvx);
-                e.put(&g.pvy);
+                e.put(&*pvx);
+                e.put(&*pvy);
                 e.put(&g.pomega);
             }),
             accelerations: hash_of(|e| {
                 e.put(&g.ax);
                 e.put(&g.ay);
                 e.put(&g.alpha);
-                e.put(&g.fx);
-                e.put(&g.fy);
+                e.put(&*fx);
+                e.put(&*fy);
                 e.put(&g.torque);
                 e.put(&self.gear);
             }),
@@ -151,10 +152,11 @@ impl World {
     /// Write everything that feeds the next step (module docs).
     pub fn save_state(&self, e: &mut Enc) {
         let (g, s, nl) = (&self.grains, &self.subs, &self.neighbors);
+        let [pvx, pvy, fx, fy] = self.grain_mirrors();
         e.put(&self.step);
         for v in [
-            &g.x, &g.y, &g.theta, &g.vx, &g.vy, &g.omega, &g.pvx, &g.pvy, &g.pomega, &g.ax, &g.ay, &g.alpha, &g.fx,
-            &g.fy, &g.torque,
+            &g.x, &g.y, &g.theta, &g.vx, &g.vy, &g.omega, &*pvx, &*pvy, &g.pomega, &g.ax, &g.ay, &g.alpha, &*fx, &*fy,
+            &g.torque,
         ] {
             e.put(v);
         }

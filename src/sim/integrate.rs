@@ -12,6 +12,7 @@
 //! v_{n+1} = v_n + (a_n + a_{n+1}) dt/2
 //! ```
 
+use super::neighbors::{self, Motion};
 use super::simd::dispatch;
 use super::world::{Grains, Subs};
 
@@ -74,6 +75,89 @@ fn predict_dof_into(x: &mut [f64], v: &[f64], a: &[f64], pv: &mut [f64], sx: &mu
     }
 }
 
+/// [`verlet_predict_monomers`] and the motion pass of the neighbour list's rebuild test
+/// (`NeighborList::needs_rebuild`) in one sweep: block by block (`PREDICT_BLOCK` sub-grains,
+/// every array's block in L1), each block predicted and then tested against the build's
+/// reference `xr`, `yr`, `floor` with limit `lim`, instead of the positions read again by a
+/// second pass over the whole box (a wide box streams them from beyond the L2 cache). The
+/// same arithmetic per element as the two passes, and the blocks' motions joined by min, max,
+/// or and and, which do not round: the same state and the same answer. With `lean`, the
+/// grains' predicted velocities `pvx`, `pvy` are not written (see [`verlet_predict_monomers_lean`]).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn verlet_predict_monomers_moved(
+    g: &mut Grains,
+    s: &mut Subs,
+    dt: f64,
+    xr: &[f64],
+    yr: &[f64],
+    floor: &[f64],
+    lim: f64,
+    lean: bool,
+) -> Motion {
+    let n = g.len();
+    assert!(xr.len() == n && yr.len() == n && floor.len() == n && s.x.len() == n && s.y.len() == n);
+    let mut m = Motion::NONE;
+    let mut lo = 0;
+    while lo < n {
+        let hi = (lo + PREDICT_BLOCK).min(n);
+        if lean {
+            predict_monomers_block_lean(g, s, dt, lo, hi);
+        } else {
+            predict_monomers_block(g, s, dt, lo, hi);
+        }
+        m = m.join(neighbors::motion(&s.x[lo..hi], &s.y[lo..hi], &xr[lo..hi], &yr[lo..hi], &floor[lo..hi], lim));
+        lo = hi;
+    }
+    m
+}
+
+dispatch! {
+/// [`verlet_predict_monomers`] without the grains' copy of the predicted velocities: for a
+/// scene of monomers whose step keeps them only in the sub-grains' `vx`, `vy` (the world's
+/// lean monomer step: the grains' `pvx`, `pvy`, `fx`, `fy` are then given by
+/// `World::grain_mirrors`). A wide box's step then writes two arrays fewer.
+pub fn verlet_predict_monomers_lean(g: &mut Grains, s: &mut Subs, dt: f64) {
+    let n = g.len();
+    predict_monomers_block_lean(g, s, dt, 0, n);
+}
+}
+
+dispatch! {
+/// [`verlet_predict_monomers_lean`] for grains `lo..hi`.
+fn predict_monomers_block_lean(g: &mut Grains, s: &mut Subs, dt: f64, lo: usize, hi: usize) {
+    let h = 0.5 * dt * dt;
+    predict_dof_lean(&mut g.x[lo..hi], &g.vx[lo..hi], &g.ax[lo..hi], &mut s.x[lo..hi], &mut s.vx[lo..hi], dt, h);
+    predict_dof_lean(&mut g.y[lo..hi], &g.vy[lo..hi], &g.ay[lo..hi], &mut s.y[lo..hi], &mut s.vy[lo..hi], dt, h);
+}
+}
+
+/// [`predict_dof_into`] without the grain's predicted velocity.
+#[inline(always)]
+fn predict_dof_lean(x: &mut [f64], v: &[f64], a: &[f64], sx: &mut [f64], sv: &mut [f64], dt: f64, h: f64) {
+    let n = x.len();
+    let (v, a, sx, sv) = (&v[..n], &a[..n], &mut sx[..n], &mut sv[..n]);
+    for k in 0..n {
+        let xn = x[k] + (v[k] * dt + a[k] * h);
+        let pn = v[k] + a[k] * dt;
+        x[k] = xn;
+        sx[k] = xn;
+        sv[k] = pn;
+    }
+}
+
+/// Sub-grains per block of [`verlet_predict_monomers_moved`]: its 14 arrays' blocks (28 KB)
+/// stay in a 48 KB L1 between the prediction and the test.
+const PREDICT_BLOCK: usize = 256;
+
+dispatch! {
+/// [`verlet_predict_monomers`] for grains `lo..hi`.
+fn predict_monomers_block(g: &mut Grains, s: &mut Subs, dt: f64, lo: usize, hi: usize) {
+    let h = 0.5 * dt * dt;
+    predict_dof_into(&mut g.x[lo..hi], &g.vx[lo..hi], &g.ax[lo..hi], &mut g.pvx[lo..hi], &mut s.x[lo..hi], &mut s.vx[lo..hi], dt, h);
+    predict_dof_into(&mut g.y[lo..hi], &g.vy[lo..hi], &g.ay[lo..hi], &mut g.pvy[lo..hi], &mut s.y[lo..hi], &mut s.vy[lo..hi], dt, h);
+}
+}
+
 dispatch! {
 /// Velocities to v_{n+1} from the new forces; a_{n+1} stored. Returns false if any state
 /// component is not finite.
@@ -131,6 +215,43 @@ pub fn verlet_body_correct_monomers(g: &mut Grains, sfx: &[f64], sfy: &[f64], b:
         vx[k] += (ax[k] + anx) * h;
         ax[k] = anx;
         let any = fyk * inv[k];
+        vy[k] += (ay[k] + any) * h;
+        ay[k] = any;
+        bad |= non_finite(vx[k]) | non_finite(vy[k]);
+    }
+    !bad
+}
+}
+
+dispatch! {
+/// [`verlet_body_correct_monomers`] for the lean monomer step: every grain of mass `m`
+/// (1/m = `inv`), the predicted velocities read from the sub-grains (`svx`, `svy`, the same
+/// values), the grain forces not stored (`World::grain_mirrors` recomputes them, by the same
+/// arithmetic, when asked). Two arrays fewer written and two fewer read than
+/// [`verlet_body_correct_monomers`], the same velocities and accelerations to the bit.
+#[allow(clippy::too_many_arguments)]
+pub fn verlet_body_correct_monomers_lean(
+    g: &mut Grains,
+    sfx: &[f64],
+    sfy: &[f64],
+    svx: &[f64],
+    svy: &[f64],
+    b: BodyTerms,
+    dt: f64,
+    m: f64,
+    inv: f64,
+) -> bool {
+    let h = 0.5 * dt;
+    let n = g.len();
+    let (sfx, sfy, svx, svy) = (&sfx[..n], &sfy[..n], &svx[..n], &svy[..n]);
+    let (vx, vy, ax, ay) = (&mut g.vx[..n], &mut g.vy[..n], &mut g.ax[..n], &mut g.ay[..n]);
+    let mut bad = false;
+    for k in 0..n {
+        let (fxk, fyk) = b.force(sfx[k], sfy[k], m, svx[k], svy[k]);
+        let anx = fxk * inv;
+        vx[k] += (ax[k] + anx) * h;
+        ax[k] = anx;
+        let any = fyk * inv;
         vy[k] += (ay[k] + any) * h;
         ay[k] = any;
         bad |= non_finite(vx[k]) | non_finite(vy[k]);

@@ -73,12 +73,37 @@ impl NeighborList {
     /// moves as a whole, when (1) fails after the base has carried it skin/2. A NaN or
     /// infinite position always rebuilds.
     pub fn needs_rebuild(&self, x: &[f64], y: &[f64], frame: f64) -> bool {
-        if self.x_ref.len() != x.len() || self.floor.len() != x.len() {
+        if !self.has_reference(x.len()) {
             return true;
         }
-        let s2 = self.skin * self.skin;
         // Both tests from one pass over the positions.
-        let m = motion(x, y, &self.x_ref, &self.y_ref, &self.floor, 0.25 * s2);
+        let m = motion(x, y, &self.x_ref, &self.y_ref, &self.floor, self.motion_limit());
+        self.needs_rebuild_after(m, frame)
+    }
+
+    /// Whether the list holds reference positions for `n` sub-grains (otherwise it must be
+    /// rebuilt, whatever the motion).
+    pub(crate) fn has_reference(&self, n: usize) -> bool {
+        self.x_ref.len() == n && self.y_ref.len() == n && self.floor.len() == n
+    }
+
+    /// The squared displacement (skin/2)² past which test (1) of [`needs_rebuild`] fails:
+    /// the `lim` of the motion pass.
+    ///
+    /// [`needs_rebuild`]: NeighborList::needs_rebuild
+    pub(crate) fn motion_limit(&self) -> f64 {
+        0.25 * (self.skin * self.skin)
+    }
+
+    /// [`needs_rebuild`] from the motion pass `m` over the current positions (made with
+    /// [`motion_limit`] against [`reference`], possibly in the predictor's pass:
+    /// `integrate::verlet_predict_monomers_moved`), with the reference present.
+    ///
+    /// [`needs_rebuild`]: NeighborList::needs_rebuild
+    /// [`motion_limit`]: NeighborList::motion_limit
+    /// [`reference`]: NeighborList::reference
+    pub(crate) fn needs_rebuild_after(&self, m: Motion, frame: f64) -> bool {
+        let s2 = self.skin * self.skin;
         if !m.moved {
             return false;
         }
@@ -360,16 +385,31 @@ fn build_dispatched(list: &mut NeighborList, x: &[f64], y: &[f64], grain: &[u32]
 }
 
 /// One pass over the displacements (x − xr, y − yr) since a build, for both rebuild tests.
-struct Motion {
+pub(crate) struct Motion {
     /// Some sub-grain farther than √lim from its reference, or a NaN displacement.
-    moved: bool,
+    pub(crate) moved: bool,
     /// Every position finite.
-    finite: bool,
+    pub(crate) finite: bool,
     /// (min dx, max dx, min dy, max dy, min of y − floor): meaningful when `finite`.
-    bounds: [f64; 5],
+    pub(crate) bounds: [f64; 5],
 }
 
-fn motion(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &[f64], lim: f64) -> Motion {
+impl Motion {
+    /// The motion of no sub-grain at all (the identity of [`Motion::join`]).
+    pub(crate) const NONE: Motion = Motion { moved: false, finite: true, bounds: EMPTY_BOX };
+
+    /// The motion of two sets of sub-grains together (exact: min, max, or, and).
+    pub(crate) fn join(self, o: Motion) -> Motion {
+        let (a, b) = (self.bounds, o.bounds);
+        Motion {
+            moved: self.moved | o.moved,
+            finite: self.finite & o.finite,
+            bounds: [a[0].min(b[0]), a[1].max(b[1]), a[2].min(b[2]), a[3].max(b[3]), a[4].min(b[4])],
+        }
+    }
+}
+
+pub(crate) fn motion(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &[f64], lim: f64) -> Motion {
     let n = x.len();
     assert!(y.len() == n && xr.len() == n && yr.len() == n && floor.len() == n);
     #[cfg(target_arch = "x86_64")]
@@ -377,7 +417,7 @@ fn motion(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &[f64], lim: f64)
         // SAFETY: AVX2 present; all five slices have n elements (asserted).
         return unsafe { motion_avx2(x, y, xr, yr, floor, lim) };
     }
-    motion_from(Motion { moved: false, finite: true, bounds: EMPTY_BOX }, 0, x, y, xr, yr, floor, lim)
+    motion_from(Motion::NONE, 0, x, y, xr, yr, floor, lim)
 }
 
 /// The box of no displacement at all: every bound at its identity.

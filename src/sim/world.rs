@@ -1,6 +1,8 @@
 //! The simulation state (struct of arrays) and `step()`, a short list of named stages:
 //! predict → sub-grains → neighbours → pair forces → base forces → body forces → correct.
 
+use std::borrow::Cow;
+
 use super::contact_events::{self as ce, BaseSlot, Mem};
 use super::bits;
 use super::init;
@@ -30,7 +32,8 @@ pub struct Grains {
     pub vx: Vec<f64>,
     pub vy: Vec<f64>,
     pub omega: Vec<f64>,
-    /// Velocities predicted for the force evaluation of the current step.
+    /// Velocities predicted for the force evaluation of the current step. Not kept by the
+    /// lean monomer step (neither are `fx`, `fy`): read them with [`World::grain_mirrors`].
     pub pvx: Vec<f64>,
     pub pvy: Vec<f64>,
     pub pomega: Vec<f64>,
@@ -185,6 +188,17 @@ pub struct World {
     rotating: bool,
     /// Higher derivatives of the Gear integrator (when selected).
     pub(crate) gear: Option<integrate::Gear5>,
+    /// A scene of monomers only under Verlet, all of one mass: (m, 1/m). Its steps are lean:
+    /// the grains' `pvx`, `pvy` (the same as the sub-grains' `vx`, `vy`) and `fx`, `fy`
+    /// (recomputable from the sub-grains' forces) are not stored; [`World::grain_mirrors`]
+    /// gives them.
+    lean: Option<(f64, f64)>,
+    /// The grains' `pvx`, `pvy`, `fx`, `fy` are not current (a lean step ran since they
+    /// were last written): read them through [`World::grain_mirrors`].
+    mirrors_stale: bool,
+    /// Tests: step monomers by the plain path (prediction, then the rebuild test's own pass;
+    /// the grains' mirrors stored), to compare with the lean one.
+    plain_monomer_step: bool,
     /// Contact-event correction (verlet_ec): memory of the last step's contacts.
     ec: bool,
     /// Shear evaluated and applied at the contact point (`model.shear_at = "contact"`).
@@ -309,6 +323,9 @@ impl World {
             dt: scene.run.dt,
             rotating,
             gear: (scene.run.integrator == IntegratorKind::Gear5).then(|| integrate::Gear5::new(ng)),
+            lean: None,
+            mirrors_stale: false,
+            plain_monomer_step: false,
             ec: scene.run.integrator == IntegratorKind::VerletEc,
             contact_point: scene.model.shear_at == ShearAt::Contact,
             pair_mem: Vec::new(),
@@ -334,6 +351,11 @@ impl World {
             backstops: 0,
         };
         w.leak_depth = w.model.r_g;
+        let g = &w.grains;
+        let uniform = g.mass.iter().zip(&g.inv_mass).all(|(&m, &i)| m == g.mass[0] && i == g.inv_mass[0]);
+        if w.gear.is_none() && !w.rotating && ns == ng && ng > 0 && uniform {
+            w.lean = Some((g.mass[0], g.inv_mass[0]));
+        }
         w.neighbors.by_column = super::neighbors::is_large(ns);
         w.refresh()?;
         Ok(w)
@@ -380,6 +402,8 @@ impl World {
         g.pvx.copy_from_slice(&g.vx);
         g.pvy.copy_from_slice(&g.vy);
         g.pomega.copy_from_slice(&g.omega);
+        // Current again (and the forces below write fx, fy).
+        self.mirrors_stale = false;
         self.update_subgrains();
         self.rebuild_neighbors(self.drive_now().y)?;
         self.forces(self.time());
@@ -509,6 +533,24 @@ impl World {
         all
     }
 
+    /// The grains' predicted velocities `pvx`, `pvy` and forces `fx`, `fy` as the last step
+    /// left them. After a lean step (monomers of one mass under Verlet) the grains' own arrays
+    /// are not current: the predicted velocities are the sub-grains' `vx`, `vy` (borrowed),
+    /// the forces are recomputed from the sub-grains' contact forces and the body terms at
+    /// the current time, by the arithmetic of the step (the same bits). For checkpoints and
+    /// state hashes.
+    pub fn grain_mirrors(&self) -> [Cow<'_, Vec<f64>>; 4] {
+        let (g, s) = (&self.grains, &self.subs);
+        if !self.mirrors_stale {
+            return [Cow::Borrowed(&g.pvx), Cow::Borrowed(&g.pvy), Cow::Borrowed(&g.fx), Cow::Borrowed(&g.fy)];
+        }
+        let b = self.body_terms(self.drive_now());
+        let n = g.len();
+        let (mut fx, mut fy) = (vec![0.0; n], vec![0.0; n]);
+        body_forces_monomers(&mut fx, &mut fy, &s.fx[..n], &s.fy[..n], &g.mass[..n], &s.vx[..n], &s.vy[..n], b);
+        [Cow::Borrowed(&s.vx), Cow::Borrowed(&s.vy), Cow::Owned(fx), Cow::Owned(fy)]
+    }
+
     /// True when some grain has a rotational degree of freedom (otherwise the step skips all
     /// rotation work).
     pub fn is_rotating(&self) -> bool {
@@ -537,7 +579,20 @@ impl World {
         let mut clock = Clock::new(self.timing);
         // Monomers only under Verlet: the prediction writes the sub-grains too.
         let fused = self.gear.is_none() && !self.rotating && self.subs.len() == self.grains.len();
+        let lean = self.lean.filter(|_| fused && !self.plain_monomer_step);
+        // From here the grains' copies of the predicted velocities are not written.
+        self.mirrors_stale |= lean.is_some();
+        // With monomers under Verlet, the rebuild test's pass over the new positions is made
+        // in the prediction's (and timed with it).
+        let mut moved = None;
         match &mut self.gear {
+            None if fused && !self.plain_monomer_step && self.neighbors.has_reference(self.subs.len()) => {
+                let nl = &self.neighbors;
+                let (xr, yr, floor, _) = nl.reference();
+                let (g, s, lim) = (&mut self.grains, &mut self.subs, nl.motion_limit());
+                moved = Some(integrate::verlet_predict_monomers_moved(g, s, dt, xr, yr, floor, lim, lean.is_some()));
+            }
+            None if lean.is_some() => integrate::verlet_predict_monomers_lean(&mut self.grains, &mut self.subs, dt),
             None if fused => integrate::verlet_predict_monomers(&mut self.grains, &mut self.subs, dt),
             None => integrate::verlet_predict(&mut self.grains, dt, self.rotating),
             Some(gear) => gear.predict(&mut self.grains, dt, self.rotating),
@@ -548,7 +603,11 @@ impl World {
         }
         clock.lap(&mut self.times.subgrains);
         let drive = self.drive.at(t_next);
-        if self.neighbors.needs_rebuild(&self.subs.x, &self.subs.y, drive.y) {
+        let rebuild = match moved {
+            Some(m) => self.neighbors.needs_rebuild_after(m, drive.y),
+            None => self.neighbors.needs_rebuild(&self.subs.x, &self.subs.y, drive.y),
+        };
+        if rebuild {
             self.rebuild_neighbors(drive.y)?;
         }
         clock.lap(&mut self.times.neighbours);
@@ -556,7 +615,11 @@ impl World {
             // The body forces in the corrector's pass (timed with it).
             self.contact_forces_timed(drive, &mut clock);
             let b = self.body_terms(drive);
-            integrate::verlet_body_correct_monomers(&mut self.grains, &self.subs.fx, &self.subs.fy, b, dt)
+            let s = &self.subs;
+            match lean {
+                Some((m, inv)) => integrate::verlet_body_correct_monomers_lean(&mut self.grains, &s.fx, &s.fy, &s.vx, &s.vy, b, dt, m, inv),
+                None => integrate::verlet_body_correct_monomers(&mut self.grains, &s.fx, &s.fy, b, dt),
+            }
         } else {
             self.forces_timed(drive, &mut clock);
             match &mut self.gear {
@@ -630,8 +693,12 @@ impl World {
         if !self.rotating {
             s.x.copy_from_slice(&g.x);
             s.y.copy_from_slice(&g.y);
-            s.vx.copy_from_slice(&g.pvx);
-            s.vy.copy_from_slice(&g.pvy);
+            // After a lean step the sub-grains hold the predicted velocities (the grains'
+            // copies are not current).
+            if !self.mirrors_stale {
+                s.vx.copy_from_slice(&g.pvx);
+                s.vy.copy_from_slice(&g.pvy);
+            }
             return;
         }
         for gi in 0..g.len() {
@@ -1273,6 +1340,7 @@ impl World {
 
     /// Reduce sub-grain forces onto the grains; add gravity and the wall drag.
     fn body_forces(&mut self, drive: DriveState) {
+        debug_assert!(!self.mirrors_stale, "body_forces reads the grains' pvx, pvy");
         let b = self.body_terms(drive);
         let m = &self.model;
         let g = &mut self.grains;
@@ -1478,6 +1546,45 @@ mod tests {
                 assert_eq!(left, None, "{name}: impulse left on a sub-grain after step {}", w.step);
             }
             assert!(w.impulse_steps >= 5, "{name}: only {} steps with impulses", w.impulse_steps);
+        }
+    }
+
+    /// The lean monomer step (the grains' pvx, pvy, fx, fy not stored, the rebuild test's pass
+    /// made in the prediction's, one mass for all) against the plain one: the same state to
+    /// the bit, with what `grain_mirrors` gives equal to what the plain step stores, at every
+    /// 50th step of a run with rebuilds; and after a checkpoint round trip in mid-run.
+    #[test]
+    fn the_lean_monomer_step_is_the_plain_one() {
+        for scene in [Scene::load("table1-1-monomers").unwrap(), crate::perf::wide_scene(5000).unwrap()] {
+            let name = scene.name.clone();
+            let mut lean = World::new(&scene).unwrap();
+            let mut plain = World::new(&scene).unwrap();
+            assert!(lean.lean.is_some(), "{name}: not lean");
+            plain.plain_monomer_step = true;
+            for k in 1..=1500u64 {
+                lean.step().unwrap();
+                plain.step().unwrap();
+                if k % 50 == 0 {
+                    assert!(lean.mirrors_stale && !plain.mirrors_stale, "{name}: step {k}");
+                    assert_eq!(lean.part_hashes(), plain.part_hashes(), "{name}: step {k}");
+                    let p = &plain.grains;
+                    let want = [&p.pvx, &p.pvy, &p.fx, &p.fy];
+                    for (c, (got, want)) in lean.grain_mirrors().iter().zip(want).enumerate() {
+                        let same = got.iter().zip(want.iter()).all(|(a, b)| a.to_bits() == b.to_bits());
+                        assert!(same && got.len() == want.len(), "{name}: mirror {c} at step {k}");
+                    }
+                }
+            }
+            assert!(lean.neighbors.builds >= 10, "{name}: {} builds", lean.neighbors.builds);
+            assert_eq!(lean.neighbors.builds, plain.neighbors.builds, "{name}");
+            let mut e = crate::persist::Enc::new();
+            lean.save_state(&mut e);
+            let mut again = World::load_state(&scene, &mut crate::persist::Dec::new(&e.buf)).unwrap();
+            for _ in 0..300 {
+                again.step().unwrap();
+                plain.step().unwrap();
+            }
+            assert_eq!(again.part_hashes(), plain.part_hashes(), "{name}: after the round trip");
         }
     }
 
