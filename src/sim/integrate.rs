@@ -49,27 +49,28 @@ fn verlet_predict_dof(x: &mut [f64], v: &[f64], a: &[f64], pv: &mut [f64], dt: f
     }
 }
 
-dispatch! {
 /// [`verlet_predict`] for a scene of monomers only (no rotation, sub-grain k is grain k),
 /// writing the sub-grains' positions and predicted velocities in the same pass: the same
 /// arithmetic, without four copies of the arrays afterwards.
 pub fn verlet_predict_monomers(g: &mut Grains, s: &mut Subs, dt: f64) {
-    let h = 0.5 * dt * dt;
-    predict_dof_into(&mut g.x, &g.vx, &g.ax, &mut g.pvx, &mut s.x, &mut s.vx, dt, h);
-    predict_dof_into(&mut g.y, &g.vy, &g.ay, &mut g.pvy, &mut s.y, &mut s.vy, dt, h);
-}
+    let n = g.len();
+    predict_monomers_block(g, s, dt, 0, n, false);
 }
 
+/// One degree of freedom of the monomer prediction, into the grain (`x`, and the predicted
+/// velocity `pv` when `PV`) and the sub-grain (`sx`, `sv`).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn predict_dof_into(x: &mut [f64], v: &[f64], a: &[f64], pv: &mut [f64], sx: &mut [f64], sv: &mut [f64], dt: f64, h: f64) {
+fn predict_dof_into<const PV: bool>(x: &mut [f64], v: &[f64], a: &[f64], pv: &mut [f64], sx: &mut [f64], sv: &mut [f64], dt: f64, h: f64) {
     let n = x.len();
     let (v, a, pv, sx, sv) = (&v[..n], &a[..n], &mut pv[..n], &mut sx[..n], &mut sv[..n]);
     for k in 0..n {
         let xn = x[k] + (v[k] * dt + a[k] * h);
         let pn = v[k] + a[k] * dt;
         x[k] = xn;
-        pv[k] = pn;
+        if PV {
+            pv[k] = pn;
+        }
         sx[k] = xn;
         sv[k] = pn;
     }
@@ -82,7 +83,9 @@ fn predict_dof_into(x: &mut [f64], v: &[f64], a: &[f64], pv: &mut [f64], sx: &mu
 /// second pass over the whole box (a wide box streams them from beyond the L2 cache). The
 /// same arithmetic per element as the two passes, and the blocks' motions joined by min, max,
 /// or and and, which do not round: the same state and the same answer. With `lean`, the
-/// grains' predicted velocities `pvx`, `pvy` are not written (see [`verlet_predict_monomers_lean`]).
+/// grains' predicted velocities `pvx`, `pvy` are not written (the world's lean monomer step
+/// keeps them only in the sub-grains' `vx`, `vy`; `World::grain_mirrors` gives them): two
+/// arrays fewer written.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn verlet_predict_monomers_moved(
     g: &mut Grains,
@@ -100,49 +103,11 @@ pub(crate) fn verlet_predict_monomers_moved(
     let mut lo = 0;
     while lo < n {
         let hi = (lo + PREDICT_BLOCK).min(n);
-        if lean {
-            predict_monomers_block_lean(g, s, dt, lo, hi);
-        } else {
-            predict_monomers_block(g, s, dt, lo, hi);
-        }
+        predict_monomers_block(g, s, dt, lo, hi, lean);
         m = m.join(neighbors::motion(&s.x[lo..hi], &s.y[lo..hi], &xr[lo..hi], &yr[lo..hi], &floor[lo..hi], lim));
         lo = hi;
     }
     m
-}
-
-dispatch! {
-/// [`verlet_predict_monomers`] without the grains' copy of the predicted velocities: for a
-/// scene of monomers whose step keeps them only in the sub-grains' `vx`, `vy` (the world's
-/// lean monomer step: the grains' `pvx`, `pvy`, `fx`, `fy` are then given by
-/// `World::grain_mirrors`). A wide box's step then writes two arrays fewer.
-pub fn verlet_predict_monomers_lean(g: &mut Grains, s: &mut Subs, dt: f64) {
-    let n = g.len();
-    predict_monomers_block_lean(g, s, dt, 0, n);
-}
-}
-
-dispatch! {
-/// [`verlet_predict_monomers_lean`] for grains `lo..hi`.
-fn predict_monomers_block_lean(g: &mut Grains, s: &mut Subs, dt: f64, lo: usize, hi: usize) {
-    let h = 0.5 * dt * dt;
-    predict_dof_lean(&mut g.x[lo..hi], &g.vx[lo..hi], &g.ax[lo..hi], &mut s.x[lo..hi], &mut s.vx[lo..hi], dt, h);
-    predict_dof_lean(&mut g.y[lo..hi], &g.vy[lo..hi], &g.ay[lo..hi], &mut s.y[lo..hi], &mut s.vy[lo..hi], dt, h);
-}
-}
-
-/// [`predict_dof_into`] without the grain's predicted velocity.
-#[inline(always)]
-fn predict_dof_lean(x: &mut [f64], v: &[f64], a: &[f64], sx: &mut [f64], sv: &mut [f64], dt: f64, h: f64) {
-    let n = x.len();
-    let (v, a, sx, sv) = (&v[..n], &a[..n], &mut sx[..n], &mut sv[..n]);
-    for k in 0..n {
-        let xn = x[k] + (v[k] * dt + a[k] * h);
-        let pn = v[k] + a[k] * dt;
-        x[k] = xn;
-        sx[k] = xn;
-        sv[k] = pn;
-    }
 }
 
 /// Sub-grains per block of [`verlet_predict_monomers_moved`]: its 14 arrays' blocks (28 KB)
@@ -150,11 +115,19 @@ fn predict_dof_lean(x: &mut [f64], v: &[f64], a: &[f64], sx: &mut [f64], sv: &mu
 const PREDICT_BLOCK: usize = 256;
 
 dispatch! {
-/// [`verlet_predict_monomers`] for grains `lo..hi`.
-fn predict_monomers_block(g: &mut Grains, s: &mut Subs, dt: f64, lo: usize, hi: usize) {
+/// [`verlet_predict_monomers`] for grains `lo..hi`; with `lean`, without the grains'
+/// predicted velocities.
+fn predict_monomers_block(g: &mut Grains, s: &mut Subs, dt: f64, lo: usize, hi: usize, lean: bool) {
     let h = 0.5 * dt * dt;
-    predict_dof_into(&mut g.x[lo..hi], &g.vx[lo..hi], &g.ax[lo..hi], &mut g.pvx[lo..hi], &mut s.x[lo..hi], &mut s.vx[lo..hi], dt, h);
-    predict_dof_into(&mut g.y[lo..hi], &g.vy[lo..hi], &g.ay[lo..hi], &mut g.pvy[lo..hi], &mut s.y[lo..hi], &mut s.vy[lo..hi], dt, h);
+    let (x, v, a, pv, sx, sv) = (&mut g.x[lo..hi], &g.vx[lo..hi], &g.ax[lo..hi], &mut g.pvx[lo..hi], &mut s.x[lo..hi], &mut s.vx[lo..hi]);
+    let (y, w, b, pw, sy, sw) = (&mut g.y[lo..hi], &g.vy[lo..hi], &g.ay[lo..hi], &mut g.pvy[lo..hi], &mut s.y[lo..hi], &mut s.vy[lo..hi]);
+    if lean {
+        predict_dof_into::<false>(x, v, a, pv, sx, sv, dt, h);
+        predict_dof_into::<false>(y, w, b, pw, sy, sw, dt, h);
+    } else {
+        predict_dof_into::<true>(x, v, a, pv, sx, sv, dt, h);
+        predict_dof_into::<true>(y, w, b, pw, sy, sw, dt, h);
+    }
 }
 }
 

@@ -592,7 +592,8 @@ impl World {
                 let (g, s, lim) = (&mut self.grains, &mut self.subs, nl.motion_limit());
                 moved = Some(integrate::verlet_predict_monomers_moved(g, s, dt, xr, yr, floor, lim, lean.is_some()));
             }
-            None if lean.is_some() => integrate::verlet_predict_monomers_lean(&mut self.grains, &mut self.subs, dt),
+            // (No reference yet: the list is rebuilt anyway. A lean step writes the grains'
+            // predicted velocities here too, unread.)
             None if fused => integrate::verlet_predict_monomers(&mut self.grains, &mut self.subs, dt),
             None => integrate::verlet_predict(&mut self.grains, dt, self.rotating),
             Some(gear) => gear.predict(&mut self.grains, dt, self.rotating),
