@@ -18,21 +18,8 @@ root="$(cd "$here/../.." && pwd)"
 ROUNDS=${ROUNDS:-3}
 REPS=${REPS:-"5 50 500"}
 ATOM_STEPS=${ATOM_STEPS:-2e7}
-DT=${DT:-0.005}
 SETTLE=${SETTLE:-20}
-WALLK=${WALLK:-2000}
-LMP=${LMP:-lmp}
-if [[ -z "${RATCHET:-}" ]]; then
-  for c in "${CARGO_TARGET_DIR:-$root/target}/release/ratchet" "$root/target/release/ratchet"; do
-    [[ -x "$c" ]] && { RATCHET=$c; break; }
-  done
-fi
-[[ -x "${RATCHET:-}" ]] || { echo "no ratchet binary: cargo build --release, or set RATCHET" >&2; exit 1; }
-command -v "$LMP" >/dev/null || { echo "no LAMMPS ($LMP): apt-get install lammps" >&2; exit 1; }
-
-settle_steps=$(awk -v t="$SETTLE" -v dt="$DT" 'BEGIN{printf "%d", t/dt + 0.5}')
-SKIN=$(awk -v dt="$DT" 'BEGIN{s = 0.1 + 15 * dt; if (s > 0.3) s = 0.3; printf "%.6g", s}')
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+source "$here/common.sh"
 
 lammps_ns() { # reps steps -> ns per atom-step of the timed run
   local rep=$1 steps=$2 n=$((200 * $1)) log="$tmp/lmp.log"
