@@ -222,6 +222,8 @@ impl World {
             return Err("a neighbour pair names a sub-grain beyond the scene's".into());
         }
         nl.seal();
+        // The local rebuild test's blocks, from the restored reference as at its build.
+        w.make_near_blocks();
         d.into(&mut w.near_base)?;
         if w.near_base.iter().any(|&k| k as usize >= ns) {
             return Err("near_base names a sub-grain beyond the scene's".into());

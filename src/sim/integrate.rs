@@ -82,7 +82,8 @@ fn predict_dof_into<const PV: bool>(x: &mut [f64], v: &[f64], a: &[f64], pv: &mu
 /// reference `xr`, `yr`, `floor` with limit `lim`, instead of the positions read again by a
 /// second pass over the whole box (a wide box streams them from beyond the L2 cache). The
 /// same arithmetic per element as the two passes, and the blocks' motions joined by min, max,
-/// or and and, which do not round: the same state and the same answer. With `lean`, the
+/// or and and, which do not round: the same state and the same answer; each block's motion
+/// is also left in `blocks`, in order (the local rebuild test). With `lean`, the
 /// grains' predicted velocities `pvx`, `pvy` are not written (the world's lean monomer step
 /// keeps them only in the sub-grains' `vx`, `vy`; `World::grain_mirrors` gives them): two
 /// arrays fewer written.
@@ -96,23 +97,28 @@ pub(crate) fn verlet_predict_monomers_moved(
     floor: &[f64],
     lim: f64,
     lean: bool,
+    blocks: &mut Vec<Motion>,
 ) -> Motion {
     let n = g.len();
     assert!(xr.len() == n && yr.len() == n && floor.len() == n && s.x.len() == n && s.y.len() == n);
     let mut m = Motion::NONE;
+    blocks.clear();
     let mut lo = 0;
     while lo < n {
         let hi = (lo + PREDICT_BLOCK).min(n);
         predict_monomers_block(g, s, dt, lo, hi, lean);
-        m = m.join(neighbors::motion(&s.x[lo..hi], &s.y[lo..hi], &xr[lo..hi], &yr[lo..hi], &floor[lo..hi], lim));
+        let b = neighbors::motion(&s.x[lo..hi], &s.y[lo..hi], &xr[lo..hi], &yr[lo..hi], &floor[lo..hi], lim);
+        blocks.push(b);
+        m = m.join(b);
         lo = hi;
     }
     m
 }
 
-/// Sub-grains per block of [`verlet_predict_monomers_moved`]: its 14 arrays' blocks (28 KB)
-/// stay in a 48 KB L1 between the prediction and the test.
-const PREDICT_BLOCK: usize = 256;
+/// Sub-grains per block of [`verlet_predict_monomers_moved`]: its 14 arrays' blocks (7 KB)
+/// stay in L1 between the prediction and the test; and the blocks of the local rebuild
+/// test, whose block motions it leaves (`NeighborList::needs_rebuild_blocks`).
+const PREDICT_BLOCK: usize = neighbors::MOTION_BLOCK;
 
 dispatch! {
 /// [`verlet_predict_monomers`] for grains `lo..hi`; with `lean`, without the grains'

@@ -30,6 +30,12 @@ pub struct NeighborList {
     pub(crate) frame_ref: f64,
     /// Number of builds so far.
     pub builds: u64,
+    /// For the local rebuild test of large scenes ([`NeighborList::needs_rebuild_blocks`]):
+    /// the pairs (a ≤ b) of blocks of `MOTION_BLOCK` consecutive sub-grains whose x ranges at
+    /// the build were closer than the cutoff plus `LOCAL_MARGIN` (periodic), and whether
+    /// they are made for this list (false until [`NeighborList::make_near_blocks`]).
+    pub(crate) near_blocks: Vec<(u32, u32)>,
+    pub(crate) local: bool,
     /// One more than the largest sub-grain index listed (0 for none).
     bound: u32,
     /// Cells numbered column by column (x outer, y inner) instead of row by row, so that the
@@ -48,12 +54,21 @@ pub struct NeighborList {
 
 use super::simd::dispatch;
 
+/// Sub-grains per block of the motion pass's local rebuild test (and of the monomer
+/// prediction's blocks, `integrate::verlet_predict_monomers_moved`).
+pub(crate) const MOTION_BLOCK: usize = 64;
+
+/// How much farther apart than the cutoff two blocks' x ranges must be at a build for the
+/// local rebuild test to treat them as apart (see [`NeighborList::needs_rebuild_blocks`]).
+pub(crate) const LOCAL_MARGIN: f64 = 1.0;
+
 /// Sub-grain count from which the world lists its pairs by column (see `by_column`). Every
 /// preset and test scene is far below it, so their results do not depend on it.
 pub const BY_COLUMN_FROM: usize = 4096;
 
-/// Whether a scene of `sub_grains` sub-grains is large: listed by column, and numbered in x
-/// order at the drop ([`crate::sim::init::place`]). The one place this is decided.
+/// Whether a scene of `sub_grains` sub-grains is large: listed by column, numbered in x
+/// order at the drop ([`crate::sim::init::place`]), and (monomers) given the local rebuild
+/// test ([`NeighborList::needs_rebuild_blocks`]). The one place this is decided.
 pub fn is_large(sub_grains: usize) -> bool {
     sub_grains >= BY_COLUMN_FROM
 }
@@ -70,15 +85,109 @@ impl NeighborList {
     /// all lie in a box of diagonal at most skin (two sub-grains then closed in by at most
     /// the diagonal, whatever the common motion), every sub-grain keeps above its floor in
     /// the moving frame, and none has moved more than r_g in x. Test (2) holds while a pile
-    /// moves as a whole, when (1) fails after the base has carried it skin/2. A NaN or
-    /// infinite position always rebuilds.
+    /// moves as a whole, when (1) fails after the base has carried it skin/2. A large
+    /// monomer scene's list also has the local test (3) of
+    /// [`NeighborList::needs_rebuild_blocks`]. A NaN or infinite position always rebuilds.
     pub fn needs_rebuild(&self, x: &[f64], y: &[f64], frame: f64) -> bool {
         if !self.has_reference(x.len()) {
             return true;
         }
+        let lim = self.motion_limit();
+        if self.local {
+            // Block by block, for the local test.
+            let blocks: Vec<Motion> = (0..x.len())
+                .step_by(MOTION_BLOCK)
+                .map(|lo| {
+                    let hi = (lo + MOTION_BLOCK).min(x.len());
+                    motion(&x[lo..hi], &y[lo..hi], &self.x_ref[lo..hi], &self.y_ref[lo..hi], &self.floor[lo..hi], lim)
+                })
+                .collect();
+            let m = blocks.iter().fold(Motion::NONE, |a, &b| a.join(b));
+            return self.needs_rebuild_blocks(m, &blocks, frame);
+        }
         // Both tests from one pass over the positions.
-        let m = motion(x, y, &self.x_ref, &self.y_ref, &self.floor, self.motion_limit());
+        let m = motion(x, y, &self.x_ref, &self.y_ref, &self.floor, lim);
         self.needs_rebuild_after(m, frame)
+    }
+
+    /// [`NeighborList::needs_rebuild_after`] with a third sufficient test, local, where the
+    /// list has its near blocks ([`NeighborList::make_near_blocks`]); `blocks` are the motions
+    /// of the blocks of `MOTION_BLOCK` sub-grains in order, `m` their join. (3) Every
+    /// position finite, the stray limit of test (2) kept and its floors (in the base's frame,
+    /// or in the lab's: see below), and: for each pair
+    /// of blocks listed near (and each block with itself), the displacements of their
+    /// sub-grains together lie in a box of diagonal at most skin, or the longest displacement
+    /// of one block and that of the other add up to at most skin (either way two of them
+    /// closed in by at most skin); and every displacement is shorter than (skin +
+    /// `LOCAL_MARGIN`)/2 (two sub-grains of blocks not near were at least cutoff +
+    /// `LOCAL_MARGIN` apart, so they come no closer than r_g). Test (1) fails when the fastest of all the sub-grains
+    /// has moved skin/2, so a large box rebuilds more often than a small one; test (3)
+    /// compares each sub-grain only with the blocks around it. Without near blocks, test
+    /// (1) and (2) alone.
+    pub(crate) fn needs_rebuild_blocks(&self, m: Motion, blocks: &[Motion], frame: f64) -> bool {
+        if !self.needs_rebuild_after(m, frame) {
+            return false;
+        }
+        if !(self.local && m.finite) {
+            return true;
+        }
+        let [x0, x1, _, _, above] = m.bounds;
+        let stray = self.cutoff - self.skin;
+        // The floors in the base's frame as in test (2), or in the lab's: the near-base list
+        // took in every sub-grain within reach of the base at any drive phase and skin/2
+        // more, so one that kept above its floor cannot touch the base either.
+        if !(above >= (frame - self.frame_ref).min(0.0) && x0 >= -stray && x1 <= stray) {
+            return true;
+        }
+        let r = self.skin + LOCAL_MARGIN;
+        // (Finite here: every position is.)
+        if 4.0 * m.d2max >= r * r {
+            return true;
+        }
+        let (skin, s2) = (self.skin, self.skin * self.skin);
+        self.near_blocks.iter().any(|&(a, b)| {
+            let (p, q) = (&blocks[a as usize], &blocks[b as usize]);
+            let (pb, qb) = (p.bounds, q.bounds);
+            let (wx, wy) = (pb[1].max(qb[1]) - pb[0].min(qb[0]), pb[3].max(qb[3]) - pb[2].min(qb[2]));
+            !(wx * wx + wy * wy <= s2 || p.d2max.sqrt() + q.d2max.sqrt() <= skin)
+        })
+    }
+
+    /// Make the near blocks of the local rebuild test from the build's positions, in a box of
+    /// width `width`: every pair of blocks of `MOTION_BLOCK` consecutive sub-grains whose x
+    /// ranges (each block's least and greatest x) come closer than cutoff + `LOCAL_MARGIN`,
+    /// across the periodic boundary too. Not made (the test stays off) unless every
+    /// position lies in [0, Λ).
+    pub(crate) fn make_near_blocks(&mut self, width: f64) {
+        self.near_blocks.clear();
+        self.local = false;
+        let x = &self.x_ref;
+        if x.is_empty() || !x.iter().all(|v| (0.0..width).contains(v)) {
+            return;
+        }
+        let reach = self.cutoff + LOCAL_MARGIN;
+        // Each block's range, and its copy one period on: a pair across the boundary is then
+        // a pair of overlapping or close ranges too.
+        let mut ranges: Vec<(f64, f64, u32)> = Vec::new();
+        for (b, xs) in x.chunks(MOTION_BLOCK).enumerate() {
+            let (lo, hi) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), &v| (a.min(v), c.max(v)));
+            ranges.push((lo, hi, b as u32));
+            ranges.push((lo + width, hi + width, b as u32));
+        }
+        ranges.sort_by(|p, q| p.0.total_cmp(&q.0));
+        for (t, &(_, hi, a)) in ranges.iter().enumerate() {
+            self.near_blocks.push((a, a));
+            // The ranges starting later: the gap is lo' − hi, growing along the sorted list.
+            for &(lo2, _, b) in &ranges[t + 1..] {
+                if lo2 - hi >= reach {
+                    break;
+                }
+                self.near_blocks.push((a.min(b), a.max(b)));
+            }
+        }
+        self.near_blocks.sort_unstable();
+        self.near_blocks.dedup();
+        self.local = true;
     }
 
     /// Whether the list holds reference positions for `n` sub-grains (otherwise it must be
@@ -135,6 +244,7 @@ impl NeighborList {
         self.shift.clear();
         // Empty until sealed (a build that fails leaves the list empty).
         self.bound = 0;
+        self.local = false;
         self.x_ref.clear();
         self.x_ref.extend_from_slice(x);
         self.y_ref.clear();
@@ -384,7 +494,8 @@ fn build_dispatched(list: &mut NeighborList, x: &[f64], y: &[f64], grain: &[u32]
 }
 }
 
-/// One pass over the displacements (x − xr, y − yr) since a build, for both rebuild tests.
+/// One pass over the displacements (x − xr, y − yr) since a build, for the rebuild tests.
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct Motion {
     /// Some sub-grain farther than √lim from its reference, or a NaN displacement.
     pub(crate) moved: bool,
@@ -392,11 +503,13 @@ pub(crate) struct Motion {
     pub(crate) finite: bool,
     /// (min dx, max dx, min dy, max dy, min of y − floor): meaningful when `finite`.
     pub(crate) bounds: [f64; 5],
+    /// The largest squared displacement (meaningful when `finite`).
+    pub(crate) d2max: f64,
 }
 
 impl Motion {
     /// The motion of no sub-grain at all (the identity of [`Motion::join`]).
-    pub(crate) const NONE: Motion = Motion { moved: false, finite: true, bounds: EMPTY_BOX };
+    pub(crate) const NONE: Motion = Motion { moved: false, finite: true, bounds: EMPTY_BOX, d2max: 0.0 };
 
     /// The motion of two sets of sub-grains together (exact: min, max, or, and).
     pub(crate) fn join(self, o: Motion) -> Motion {
@@ -405,6 +518,7 @@ impl Motion {
             moved: self.moved | o.moved,
             finite: self.finite & o.finite,
             bounds: [a[0].min(b[0]), a[1].max(b[1]), a[2].min(b[2]), a[3].max(b[3]), a[4].min(b[4])],
+            d2max: self.d2max.max(o.d2max),
         }
     }
 }
@@ -430,7 +544,9 @@ const EMPTY_BOX: [f64; 5] = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f6
 fn motion_from(mut m: Motion, k0: usize, x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &[f64], lim: f64) -> Motion {
     for k in k0..x.len() {
         let (dx, dy, ab) = (x[k] - xr[k], y[k] - yr[k], y[k] - floor[k]);
-        m.moved |= !(dx * dx + dy * dy <= lim);
+        let d2 = dx * dx + dy * dy;
+        m.moved |= !(d2 <= lim);
+        m.d2max = m.d2max.max(d2);
         m.finite &= x[k].is_finite() & y[k].is_finite();
         let b = m.bounds;
         m.bounds = [b[0].min(dx), b[1].max(dx), b[2].min(dy), b[3].max(dy), b[4].min(ab)];
@@ -447,6 +563,7 @@ unsafe fn motion_avx2(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &[f64
     let (limv, sign) = (_mm256_set1_pd(lim), _mm256_set1_pd(-0.0));
     let (mut x0, mut x1, mut y0, mut y1) = (inf, ninf, inf, ninf);
     let mut ab = _mm256_set1_pd(f64::INFINITY);
+    let mut dm = _mm256_setzero_pd();
     let (mut moved, mut finite) = (_mm256_setzero_pd(), _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
     let mut k = 0;
     while k + 4 <= n {
@@ -459,6 +576,7 @@ unsafe fn motion_avx2(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &[f64
             let a = _mm256_sub_pd(yk, _mm256_loadu_pd(floor.as_ptr().add(k)));
             let d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
             moved = _mm256_or_pd(moved, _mm256_cmp_pd::<_CMP_NLE_UQ>(d2, limv));
+            dm = _mm256_max_pd(dm, d2);
             let fx = _mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_andnot_pd(sign, xk), inf);
             let fy = _mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_andnot_pd(sign, yk), inf);
             finite = _mm256_and_pd(finite, _mm256_and_pd(fx, fy));
@@ -476,12 +594,14 @@ unsafe fn motion_avx2(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], floor: &[f64
         unsafe { _mm256_storeu_pd(o.as_mut_ptr(), v) };
         o
     };
-    let (x0, x1, y0, y1, ab) = (lanes(x0), lanes(x1), lanes(y0), lanes(y1), lanes(ab));
+    let (x0, x1, y0, y1, ab, dm) = (lanes(x0), lanes(x1), lanes(y0), lanes(y1), lanes(ab), lanes(dm));
     let mut b = EMPTY_BOX;
+    let mut d2max = 0.0f64;
     for l in 0..4 {
         b = [b[0].min(x0[l]), b[1].max(x1[l]), b[2].min(y0[l]), b[3].max(y1[l]), b[4].min(ab[l])];
+        d2max = d2max.max(dm[l]);
     }
-    let m = Motion { moved: _mm256_movemask_pd(moved) != 0, finite: _mm256_movemask_pd(finite) == 0xF, bounds: b };
+    let m = Motion { moved: _mm256_movemask_pd(moved) != 0, finite: _mm256_movemask_pd(finite) == 0xF, bounds: b, d2max };
     motion_from(m, k, x, y, xr, yr, floor, lim)
 }
 
@@ -587,6 +707,26 @@ pub fn brute_force_into(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The local rebuild test's near blocks: blocks whose x ranges come within cutoff +
+    /// LOCAL_MARGIN, across the periodic boundary too, each block with itself, and no others.
+    #[test]
+    fn near_blocks_are_the_blocks_within_reach() {
+        let b = MOTION_BLOCK;
+        let mut nl = NeighborList::new(1.0, 0.175);
+        let reach = nl.cutoff + LOCAL_MARGIN;
+        // Block 0 spans [0.2, 5]; 1 [50, 55]; 2 starts reach − 0.1 after block 0 ends; 3 ends
+        // 0.7 before block 0's start across the boundary; 4 is reach + 0.1 after block 1.
+        let spans = [(0.2, 5.0), (50.0, 55.0), (5.0 + reach - 0.1, 8.0 + reach), (98.9, 99.5), (55.0 + reach + 0.1, 60.0 + reach)];
+        nl.x_ref = spans.iter().flat_map(|&(lo, hi)| (0..b).map(move |k| lo + (hi - lo) * k as f64 / (b - 1) as f64)).collect();
+        nl.make_near_blocks(100.0);
+        assert!(nl.local);
+        assert_eq!(nl.near_blocks, vec![(0, 0), (0, 2), (0, 3), (1, 1), (2, 2), (3, 3), (4, 4)]);
+        // A position outside the box: no local test.
+        nl.x_ref[3] = 100.0;
+        nl.make_near_blocks(100.0);
+        assert!(!nl.local && nl.near_blocks.is_empty());
+    }
     use crate::sim::rng::SplitMix64;
 
     fn sorted_pairs(l: &NeighborList) -> Vec<(u32, u32, i64)> {

@@ -237,6 +237,8 @@ pub struct World {
     remap: Remap,
     /// Scratch of the pair stage: the pairs in contact or leaving contact this step.
     pair_hits: Vec<u32>,
+    /// Scratch of the monomer prediction: its blocks' motions, for the local rebuild test.
+    motion_blocks: Vec<super::neighbors::Motion>,
     /// Time per stage (when `timing` is on).
     pub timing: bool,
     pub times: StageTimes,
@@ -340,6 +342,7 @@ impl World {
             impulse_steps: 0,
             remap: Remap::default(),
             pair_hits: Vec::new(),
+            motion_blocks: Vec::new(),
             timing: false,
             times: StageTimes::default(),
             track_contacts: false,
@@ -517,6 +520,16 @@ impl World {
         self.gear = Some(gear);
     }
 
+    /// A large monomer scene's list gets the near blocks of the local rebuild test
+    /// (`NeighborList::needs_rebuild_blocks`): each sub-grain's motion is then compared with
+    /// its neighbourhood's, not with the fastest of the whole box.
+    pub(crate) fn make_near_blocks(&mut self) {
+        if super::neighbors::is_large(self.subs.len()) && self.subs.len() == self.grains.len() {
+            let width = self.width();
+            self.neighbors.make_near_blocks(width);
+        }
+    }
+
     /// Sub-grains tested against the base until the next neighbour-list build (those within
     /// reach of the profile at any drive phase).
     pub fn near_base_count(&self) -> usize {
@@ -590,7 +603,8 @@ impl World {
                 let nl = &self.neighbors;
                 let (xr, yr, floor, _) = nl.reference();
                 let (g, s, lim) = (&mut self.grains, &mut self.subs, nl.motion_limit());
-                moved = Some(integrate::verlet_predict_monomers_moved(g, s, dt, xr, yr, floor, lim, lean.is_some()));
+                let blocks = &mut self.motion_blocks;
+                moved = Some(integrate::verlet_predict_monomers_moved(g, s, dt, xr, yr, floor, lim, lean.is_some(), blocks));
             }
             // (No reference yet: the list is rebuilt anyway. A lean step writes the grains'
             // predicted velocities here too, unread.)
@@ -605,7 +619,7 @@ impl World {
         clock.lap(&mut self.times.subgrains);
         let drive = self.drive.at(t_next);
         let rebuild = match moved {
-            Some(m) => self.neighbors.needs_rebuild_after(m, drive.y),
+            Some(m) => self.neighbors.needs_rebuild_blocks(m, &self.motion_blocks, drive.y),
             None => self.neighbors.needs_rebuild(&self.subs.x, &self.subs.y, drive.y),
         };
         if rebuild {
@@ -799,6 +813,7 @@ impl World {
             self.remap = old;
             return Err(self.blow_up_spread());
         }
+        self.make_near_blocks();
         if self.ec {
             let nl = &self.neighbors;
             let np = nl.len();
@@ -1587,6 +1602,57 @@ mod tests {
             }
             assert_eq!(again.part_hashes(), plain.part_hashes(), "{name}: after the round trip");
         }
+    }
+
+    /// The local rebuild test of large monomer scenes (`NeighborList::needs_rebuild_blocks`)
+    /// keeps lists past tests (1) and (2), and they still miss no contact: at every step of
+    /// a wide box's drop and first bounces, every pair of sub-grains closer than r_g (found by
+    /// a fresh cell list without skin) is listed, and every sub-grain within the base's reach
+    /// is on the near-base list; also after a checkpoint round trip (its blocks remade).
+    #[test]
+    fn the_local_rebuild_test_misses_no_contact() {
+        let scene = crate::perf::wide_scene(6000).unwrap();
+        let mut w = World::new(&scene).unwrap();
+        assert!(w.neighbors.local, "no local test");
+        let (r, width) = (w.pair_law.range, w.width());
+        let reach = w.profile.reach(w.model.wall_range, w.model.r_g);
+        let mut fresh = NeighborList::new(r, 0.0);
+        fresh.by_column = true;
+        let (mut kept, builds0) = (0u64, w.neighbors.builds);
+        for k in 0..4000 {
+            if k == 2500 {
+                let mut e = crate::persist::Enc::new();
+                w.save_state(&mut e);
+                w = World::load_state(&scene, &mut crate::persist::Dec::new(&e.buf)).unwrap();
+                assert!(w.neighbors.local, "no local test after the round trip");
+            }
+            let before = w.neighbors.builds;
+            w.step().unwrap();
+            let (s, nl) = (&w.subs, &w.neighbors);
+            let frame = w.drive_now().y;
+            if nl.builds == before {
+                let m = super::super::neighbors::motion(&s.x, &s.y, &nl.x_ref, &nl.y_ref, &nl.floor, nl.motion_limit());
+                kept += nl.needs_rebuild_after(m, frame) as u64;
+            }
+            let listed: std::collections::HashSet<(u32, u32)> = nl.i.iter().copied().zip(nl.j.iter().copied()).collect();
+            assert!(fresh.build(&s.x, &s.y, &s.grain, width));
+            for p in 0..fresh.len() {
+                let (a, b) = fresh.pair(p);
+                let (dx, dy) = (s.x[a] - s.x[b] + fresh.shift[p], s.y[a] - s.y[b]);
+                if dx * dx + dy * dy < r * r {
+                    let key = (a.min(b) as u32, a.max(b) as u32);
+                    assert!(listed.contains(&key), "pair {a}, {b} in contact but not listed at step {}", w.step);
+                }
+            }
+            let near: std::collections::HashSet<u32> = w.near_base.iter().copied().collect();
+            for q in 0..s.len() {
+                if s.y[q] - frame < reach {
+                    assert!(near.contains(&(q as u32)), "sub-grain {q} within the base's reach but not listed at step {}", w.step);
+                }
+            }
+        }
+        eprintln!("{} builds, {kept} steps on a list kept by the local test alone", w.neighbors.builds - builds0);
+        assert!(kept > 20, "the local test kept a list on {kept} steps only");
     }
 
     /// The rebuild test lets the lists age while the whole pile moves (see
