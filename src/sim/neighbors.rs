@@ -112,18 +112,22 @@ impl NeighborList {
 
     /// [`NeighborList::needs_rebuild_after`] with a third sufficient test, local, where the
     /// list has its near blocks ([`NeighborList::make_near_blocks`]); `blocks` are the motions
-    /// of the blocks of `MOTION_BLOCK` sub-grains in order, `m` their join. (3) Every
-    /// position finite, the stray limit of test (2) kept and its floors (in the base's frame,
-    /// or in the lab's: see below), and: for each pair
-    /// of blocks listed near (and each block with itself), the displacements of their
-    /// sub-grains together lie in a box of diagonal at most skin, or the longest displacement
-    /// of one block and that of the other add up to at most skin (either way two of them
-    /// closed in by at most skin); and every displacement is shorter than (skin +
-    /// `LOCAL_MARGIN`)/2 (two sub-grains of blocks not near were at least cutoff +
-    /// `LOCAL_MARGIN` apart, so they come no closer than r_g). Test (1) fails when the fastest of all the sub-grains
-    /// has moved skin/2, so a large box rebuilds more often than a small one; test (3)
-    /// compares each sub-grain only with the blocks around it. Without near blocks, test
-    /// (1) and (2) alone.
+    /// of the blocks of `MOTION_BLOCK` sub-grains in order, `m` their join. Test (1) fails
+    /// when the fastest of all the sub-grains has moved skin/2, so a large box rebuilds more
+    /// often than a small one; test (3) compares each sub-grain only with the blocks around
+    /// it. (3) holds when:
+    /// - every position is finite, and test (2)'s stray limit holds;
+    /// - every sub-grain keeps above its floor, in the base's frame as in test (2) or in the
+    ///   lab's (see below);
+    /// - for each pair of blocks listed near, and each block with itself, the displacements
+    ///   of their sub-grains together lie in a box of diagonal at most skin, or the longest
+    ///   displacement of one block and that of the other add up to at most skin (either way
+    ///   two of them closed in by at most skin);
+    /// - every displacement is shorter than (skin + `LOCAL_MARGIN`)/2 (two sub-grains of
+    ///   blocks not near were at least cutoff + `LOCAL_MARGIN` apart, so they come no closer
+    ///   than r_g).
+    ///
+    /// Without near blocks, tests (1) and (2) alone.
     pub(crate) fn needs_rebuild_blocks(&self, m: Motion, blocks: &[Motion], frame: f64) -> bool {
         if !self.needs_rebuild_after(m, frame) {
             return false;
@@ -144,6 +148,7 @@ impl NeighborList {
         if 4.0 * m.d2max >= r * r {
             return true;
         }
+        debug_assert_eq!(blocks.len(), self.x_ref.len().div_ceil(MOTION_BLOCK));
         let (skin, s2) = (self.skin, self.skin * self.skin);
         self.near_blocks.iter().any(|&(a, b)| {
             let (p, q) = (&blocks[a as usize], &blocks[b as usize]);
@@ -707,6 +712,7 @@ pub fn brute_force_into(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::rng::SplitMix64;
 
     /// The local rebuild test's near blocks: blocks whose x ranges come within cutoff +
     /// LOCAL_MARGIN, across the periodic boundary too, each block with itself, and no others.
@@ -727,7 +733,6 @@ mod tests {
         nl.make_near_blocks(100.0);
         assert!(!nl.local && nl.near_blocks.is_empty());
     }
-    use crate::sim::rng::SplitMix64;
 
     fn sorted_pairs(l: &NeighborList) -> Vec<(u32, u32, i64)> {
         let mut v: Vec<_> =
