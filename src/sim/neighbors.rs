@@ -135,12 +135,11 @@ impl NeighborList {
         if !(self.local && m.finite) {
             return true;
         }
-        let [x0, x1, _, _, above] = m.bounds;
-        let stray = self.cutoff - self.skin;
+        let above = m.bounds[4];
         // The floors in the base's frame as in test (2), or in the lab's: the near-base list
         // took in every sub-grain within reach of the base at any drive phase and skin/2
         // more, so one that kept above its floor cannot touch the base either.
-        if !(above >= (frame - self.frame_ref).min(0.0) && x0 >= -stray && x1 <= stray) {
+        if !(above >= (frame - self.frame_ref).min(0.0) && self.within_stray(&m)) {
             return true;
         }
         let r = self.skin + LOCAL_MARGIN;
@@ -227,11 +226,15 @@ impl NeighborList {
         }
         let [x0, x1, y0, y1, above] = m.bounds;
         let (wx, wy) = (x1 - x0, y1 - y0);
-        // And no sub-grain strays more than r_g in x: rebuilds wrap the grains into the box,
-        // which the minimum-image shifts and the cell binning rely on (a sub-grain at most
-        // about a grain length outside [0, Λ)).
+        !(wx * wx + wy * wy <= s2 && above >= frame - self.frame_ref && self.within_stray(&m))
+    }
+
+    /// No sub-grain of motion `m` has moved more than r_g in x (tests (2) and (3)): rebuilds
+    /// wrap the grains into the box, which the minimum-image shifts and the cell binning rely
+    /// on (a sub-grain at most about a grain length outside [0, Λ)).
+    fn within_stray(&self, m: &Motion) -> bool {
         let stray = self.cutoff - self.skin;
-        !(wx * wx + wy * wy <= s2 && above >= frame - self.frame_ref && x0 >= -stray && x1 <= stray)
+        m.bounds[0] >= -stray && m.bounds[1] <= stray
     }
 
     /// Rebuild from positions `x`, `y` (x unwrapped or not) with `grain[k]` the grain of

@@ -1604,6 +1604,24 @@ mod tests {
         }
     }
 
+    /// Every pair in `contacts` (i < j: the pairs in contact now, found independently of the
+    /// world's list) is on the world's pair list, and every sub-grain within `reach` of the
+    /// base is on its near-base list.
+    fn assert_no_contact_missed(w: &World, contacts: &[(u32, u32)], reach: f64, name: &str) {
+        let nl = &w.neighbors;
+        let listed: std::collections::HashSet<(u32, u32)> = nl.i.iter().copied().zip(nl.j.iter().copied()).collect();
+        for &(a, b) in contacts {
+            assert!(listed.contains(&(a, b)), "{name}: pair {a}, {b} in contact but not listed at step {}", w.step);
+        }
+        let base_y = w.drive_now().y;
+        let near: std::collections::HashSet<u32> = w.near_base.iter().copied().collect();
+        for (k, &y) in w.subs.y.iter().enumerate() {
+            if y - base_y < reach {
+                assert!(near.contains(&(k as u32)), "{name}: sub-grain {k} within the base's reach but not listed at step {}", w.step);
+            }
+        }
+    }
+
     /// The local rebuild test of large monomer scenes (`NeighborList::needs_rebuild_blocks`)
     /// keeps lists past tests (1) and (2), and they still miss no contact: at every step of
     /// a wide box's drop and first bounces, every pair of sub-grains closer than r_g (found by
@@ -1634,22 +1652,15 @@ mod tests {
                 let m = super::super::neighbors::motion(&s.x, &s.y, &nl.x_ref, &nl.y_ref, &nl.floor, nl.motion_limit());
                 kept += nl.needs_rebuild_after(m, frame) as u64;
             }
-            let listed: std::collections::HashSet<(u32, u32)> = nl.i.iter().copied().zip(nl.j.iter().copied()).collect();
             assert!(fresh.build(&s.x, &s.y, &s.grain, width));
-            for p in 0..fresh.len() {
-                let (a, b) = fresh.pair(p);
-                let (dx, dy) = (s.x[a] - s.x[b] + fresh.shift[p], s.y[a] - s.y[b]);
-                if dx * dx + dy * dy < r * r {
-                    let key = (a.min(b) as u32, a.max(b) as u32);
-                    assert!(listed.contains(&key), "pair {a}, {b} in contact but not listed at step {}", w.step);
-                }
-            }
-            let near: std::collections::HashSet<u32> = w.near_base.iter().copied().collect();
-            for q in 0..s.len() {
-                if s.y[q] - frame < reach {
-                    assert!(near.contains(&(q as u32)), "sub-grain {q} within the base's reach but not listed at step {}", w.step);
-                }
-            }
+            let contacts: Vec<(u32, u32)> = (0..fresh.len())
+                .filter_map(|p| {
+                    let (a, b) = fresh.pair(p);
+                    let (dx, dy) = (s.x[a] - s.x[b] + fresh.shift[p], s.y[a] - s.y[b]);
+                    (dx * dx + dy * dy < r * r).then_some((a.min(b) as u32, a.max(b) as u32))
+                })
+                .collect();
+            assert_no_contact_missed(&w, &contacts, reach, "wide-6000");
         }
         eprintln!("{} builds, {kept} steps on a list kept by the local test alone", w.neighbors.builds - builds0);
         assert!(kept > 20, "the local test kept a list on {kept} steps only");
@@ -1678,20 +1689,11 @@ mod tests {
                 aged += (nl.builds == before
                     && (0..s.len()).any(|k| (s.x[k] - nl.x_ref[k]).hypot(s.y[k] - nl.y_ref[k]) > half))
                     as u64;
-                let listed: std::collections::HashSet<(u32, u32)> = nl.i.iter().copied().zip(nl.j.iter().copied()).collect();
                 // Every pair of other grains closer than r_g, by direct enumeration.
                 let (mut ci, mut cj, mut cs) = (Vec::new(), Vec::new(), Vec::new());
                 crate::sim::neighbors::brute_force_into(&s.x, &s.y, &s.grain, width, r, &mut ci, &mut cj, &mut cs);
-                for (&a, &b) in ci.iter().zip(&cj) {
-                    assert!(listed.contains(&(a, b)), "{name}: pair {a}, {b} in contact but not listed at step {}", w.step);
-                }
-                let base_y = w.drive_now().y;
-                let near: std::collections::HashSet<u32> = w.near_base.iter().copied().collect();
-                for k in 0..s.len() {
-                    if s.y[k] - base_y < reach {
-                        assert!(near.contains(&(k as u32)), "{name}: sub-grain {k} within the base's reach but not listed at step {}", w.step);
-                    }
-                }
+                let contacts: Vec<(u32, u32)> = ci.into_iter().zip(cj).collect();
+                assert_no_contact_missed(&w, &contacts, reach, name);
             }
             eprintln!("{name}: {} builds, {aged} steps on a list kept past the classic test", w.neighbors.builds - builds0);
             assert!(aged > 0, "{name}: the relaxed test never applied");
