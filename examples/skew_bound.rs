@@ -23,18 +23,24 @@
 //! step would need this split too (and its plain path with it, for large scenes).
 //!
 //! The pile: n monomers of diameter 1, 10 layers in a periodic box n/10 wide, on a floor
-//! vibrated at Γ = 2; Hooke spring and normal dashpot (branch-free), gravity and drag. The
-//! pair list (cutoff 1.3, minimum-image shifts) is rebuilt every 8 K_max steps in both runs
-//! alike, untimed: only the steps are timed (a skewed core step must also meet its rebuilds,
-//! which this does not model). Each pair keeps a 32-byte memory of its contact, as the core's
-//! pairs do.
+//! vibrated at Γ = 2; Hooke spring and normal dashpot (branch-free), gravity and drag. Each
+//! block has its own pair list (cutoff 1.3, minimum-image shifts; candidates: grains fewer
+//! than `REACH` indices apart), and each pair keeps a 32-byte memory of its contact, as the
+//! core's pairs do. The lists are rebuilt in one of two ways, the same in both runs:
+//!
+//! - `global` (default): all together every 8 K_max steps, untimed; only the steps are timed.
+//! - `local`: each list by its own test, when its pairs are next run (inside the wavefront,
+//!   while its two blocks are in cache): rebuilt once a grain of its two blocks has moved
+//!   skin/2 since its build. Timed with the steps. The `build` column gives steps per list
+//!   build; a test skin of 0.03 rebuilds about as often as the core's lists (every 13.7 steps
+//!   at 10³), and each build costs about what the core's does.
 //!
 //! ```text
-//! cargo run --release --example skew_bound -- [n,n,...] [K,K,...] [B]
+//! cargo run --release --example skew_bound -- [n,n,...] [K,K,...] [B] [global|local] [skin]
 //! ```
-//! (defaults: n = 1000, 10000, 100000; K = 1, 4, 8, 16; B = 64; K needs at least 2K + 2
-//! blocks, `-` otherwise). Fastest of 5 samples of ≈ 4·10⁷ grain-steps each; × is against
-//! the first n's plain step.
+//! (defaults: n = 1000, 10000, 100000; K = 1, 4, 8, 16; B = 64; global; skin 0.3 (the lists'
+//! own); K needs at least 2K + 2 blocks, `-` otherwise). Fastest of 5 samples of ≈ 4·10⁷
+//! grain-steps each; × is against the first n's plain step.
 
 use std::time::Instant;
 
@@ -45,6 +51,9 @@ const GRAV: f64 = 0.05;
 const DRAG: f64 = 0.01;
 const CUTOFF: f64 = 1.3;
 const LAYERS: usize = 10;
+/// Pairs are looked for among grains less than this many indices apart: three columns of
+/// the pile either way (it keeps its x order over these runs).
+const REACH: usize = 30;
 /// Floor amplitude and angular frequency: A ω² / g = 2.
 const AMP: f64 = 0.05;
 const OMEGA: f64 = std::f64::consts::SQRT_2;
@@ -75,16 +84,33 @@ struct Pile {
     gy: Vec<f64>,
     hx: Vec<f64>,
     hy: Vec<f64>,
-    /// Pairs (lower, higher grain) with the x shift of their minimum image at the build.
+    /// The pairs of block b (those whose higher grain is in it): `lists[b]`; the seam's:
+    /// `lists[nb]`.
+    lists: Vec<List>,
+    /// Each list rebuilt by its own test when its pairs are next run (inside the wavefront),
+    /// instead of all of them together between timed steps.
+    local: bool,
+    /// Squared displacement since its build under which a local list is kept: (s/2)², for
+    /// the test's skin s of at most the lists' 0.3.
+    keep2: f64,
+    block: usize,
+    step: u64,
+}
+
+/// One block's pairs (lower, higher grain) with the x shift of their minimum image at the
+/// build, and the positions at the build of the grains they can involve.
+#[derive(Clone, Default)]
+struct List {
     pi: Vec<u32>,
     pj: Vec<u32>,
     shift: Vec<f64>,
     mem: Vec<[f64; 4]>,
-    /// The pairs of block b: `prange[b]..prange[b + 1]`; the seam's: `prange[nb]..`.
-    prange: Vec<usize>,
-    block: usize,
-    step: u64,
+    spans: [(usize, usize); 2],
+    xr: Vec<f64>,
+    yr: Vec<f64>,
+    builds: u64,
 }
+
 
 impl Pile {
     fn new(n: usize, block: usize) -> Pile {
@@ -109,11 +135,9 @@ impl Pile {
             gy: z.clone(),
             hx: z.clone(),
             hy: z,
-            pi: vec![],
-            pj: vec![],
-            shift: vec![],
-            mem: vec![],
-            prange: vec![],
+            lists: vec![List::default(); n.div_ceil(block) + 1],
+            local: false,
+            keep2: 0.0,
             block,
             step: 0,
         };
@@ -144,50 +168,79 @@ impl Pile {
         self.n.div_ceil(self.block)
     }
 
-    /// The pair list from the current positions (grains within 60 indices, around the
-    /// periodic seam too: the pile keeps its x order over these runs), ordered by block,
-    /// the seam's pairs last.
+    /// Every block's pair list from the current positions.
     fn rebuild(&mut self) {
-        let (n, b, nb, w) = (self.n, self.block, self.blocks(), self.width);
-        let mut pairs = vec![];
-        for i in 0..n {
-            for dj in 1..60.min(n) {
-                let j = (i + dj) % n;
-                let (lo, hi) = (i.min(j), i.max(j));
-                let dx = self.x[lo] - self.x[hi];
-                let shift = -w * (dx / w).round();
-                let dy = self.y[lo] - self.y[hi];
-                if (dx + shift).powi(2) + dy * dy < CUTOFF * CUTOFF {
-                    let key = if hi / b - lo / b <= 1 {
-                        hi / b
-                    } else {
-                        assert!(lo / b == 0 && hi / b == nb - 1, "a pair spans more than two blocks");
-                        nb
-                    };
-                    pairs.push((key, lo as u32, hi as u32, shift));
+        for b in 0..=self.blocks() {
+            self.build(b);
+        }
+    }
+
+    /// Block b's pair list (b = the number of blocks: the seam's) from the current positions:
+    /// the pairs within the cutoff among grains less than `REACH` indices apart (around the
+    /// periodic seam too: the pile keeps its x order over these runs), in order of the lower
+    /// grain, then the higher (the seam's: of the higher, then the lower).
+    fn build(&mut self, b: usize) {
+        let (n, bs, nb, w) = (self.n, self.block, self.blocks(), self.width);
+        let mut l = std::mem::take(&mut self.lists[b]);
+        l.pi.clear();
+        l.pj.clear();
+        l.shift.clear();
+        let (x, y) = (&self.x, &self.y);
+        // Only the seam's pairs have a shift (the box is many blocks wide).
+        let push = |l: &mut List, lo: usize, hi: usize, seam: bool| {
+            let dx = x[lo] - x[hi];
+            let shift = if seam { -w * (dx / w).round() } else { 0.0 };
+            let dy = y[lo] - y[hi];
+            if (dx + shift).powi(2) + dy * dy < CUTOFF * CUTOFF {
+                assert!(hi / bs == lo / bs || hi / bs == lo / bs + 1 || (lo / bs == 0 && hi / bs == nb - 1), "a pair spans more than two blocks");
+                l.pi.push(lo as u32);
+                l.pj.push(hi as u32);
+                l.shift.push(shift);
+            }
+        };
+        if b < nb {
+            // (Blocks of at least REACH grains: no lower grain further down than block b − 1.)
+            let (first, end) = self.span(b);
+            for i in b.saturating_sub(1) * bs..end {
+                for j in (i + 1).max(first)..(i + REACH).min(end) {
+                    push(&mut l, i, j, false);
                 }
             }
+            l.spans = [(b.saturating_sub(1) * bs, self.span(b).1), (0, 0)];
+        } else {
+            for i in n - (REACH - 1)..n {
+                for j in n..i + REACH {
+                    push(&mut l, j - n, i, true);
+                }
+            }
+            l.spans = [self.span(0), self.span(nb - 1)];
         }
-        // Stable: within a block, the pairs keep their order.
-        pairs.sort_by_key(|p| p.0);
-        self.prange.clear();
-        self.prange.resize(nb + 2, 0);
-        for p in &pairs {
-            self.prange[p.0 + 1] += 1;
+        l.mem.clear();
+        l.mem.resize(l.pi.len(), [0.0; 4]);
+        l.xr.clear();
+        l.yr.clear();
+        for (a, z) in l.spans {
+            l.xr.extend_from_slice(&x[a..z]);
+            l.yr.extend_from_slice(&y[a..z]);
         }
-        for t in 0..nb + 1 {
-            self.prange[t + 1] += self.prange[t];
+        l.builds += 1;
+        self.lists[b] = l;
+    }
+
+    /// Whether every grain block b's list can involve has moved less than skin/2 since its
+    /// build.
+    fn valid(&self, b: usize) -> bool {
+        let l = &self.lists[b];
+        let mut k = 0;
+        let mut ok = true;
+        for (a, z) in l.spans {
+            for g in a..z {
+                let (dx, dy) = (self.x[g] - l.xr[k], self.y[g] - l.yr[k]);
+                ok &= dx * dx + dy * dy < self.keep2;
+                k += 1;
+            }
         }
-        // In place (fresh allocations of a wide box's lists would be paged in by the timed
-        // steps).
-        self.pi.clear();
-        self.pi.extend(pairs.iter().map(|p| p.1));
-        self.pj.clear();
-        self.pj.extend(pairs.iter().map(|p| p.2));
-        self.shift.clear();
-        self.shift.extend(pairs.iter().map(|p| p.3));
-        self.mem.clear();
-        self.mem.resize(pairs.len(), [0.0; 4]);
+        ok
     }
 
     /// Grains of block b.
@@ -214,6 +267,9 @@ impl Pile {
 
     /// The pairs of block `b` (`b` = the number of blocks: the seam's).
     fn pairs(&mut self, b: usize) {
+        if self.local && !self.valid(b) {
+            self.build(b);
+        }
         if b == self.blocks() {
             self.pairs_of::<true>(b)
         } else {
@@ -222,13 +278,13 @@ impl Pile {
     }
 
     fn pairs_of<const SEAM: bool>(&mut self, b: usize) {
-        let (p0, p1) = (self.prange[b], self.prange[b + 1]);
         let first = b * self.block;
         let n = self.n;
         let (px, py, pvx, pvy) = (&self.px[..n], &self.py[..n], &self.pvx[..n], &self.pvy[..n]);
         let (fx, fy, gx, gy) = (&mut self.fx[..n], &mut self.fy[..n], &mut self.gx[..n], &mut self.gy[..n]);
         let (hx, hy) = (&mut self.hx[..n], &mut self.hy[..n]);
-        let (pi, pj, shift, mem) = (&self.pi[p0..p1], &self.pj[p0..p1], &self.shift[p0..p1], &mut self.mem[p0..p1]);
+        let l = &mut self.lists[b];
+        let (pi, pj, shift, mem) = (&l.pi[..], &l.pj[..], &l.shift[..l.pi.len()], &mut l.mem[..l.pi.len()]);
         for p in 0..pi.len() {
             let (i, j) = (pi[p] as usize, pj[p] as usize);
             assert!(i < n && j < n);
@@ -351,8 +407,8 @@ impl Pile {
     }
 }
 
-/// ns per grain-step of `steps` steps run `k` at a time (0: plain), the list rebuilt every
-/// `every` steps (a multiple of k), untimed; fastest of `samples`.
+/// ns per grain-step of `steps` steps run `k` at a time (0: plain), fastest of `samples`;
+/// with global lists, all rebuilt every `every` steps (a multiple of k), untimed.
 fn time(base: &Pile, k: usize, every: usize, steps: usize, samples: usize) -> f64 {
     let mut best = f64::INFINITY;
     for _ in 0..samples {
@@ -370,7 +426,9 @@ fn time(base: &Pile, k: usize, every: usize, steps: usize, samples: usize) -> f6
             }
             timed += t0.elapsed().as_secs_f64();
             done += every;
-            s.rebuild();
+            if !s.local {
+                s.rebuild();
+            }
         }
         best = best.min(timed / done as f64);
         assert!(s.x.iter().chain(&s.y).all(|v| v.is_finite()), "the pile blew up");
@@ -386,9 +444,16 @@ fn main() {
     let sizes = list(1, &[1000, 10_000, 100_000]);
     let ks = list(2, &[1, 4, 8, 16]);
     let block: usize = args.get(3).map(|a| a.parse().expect("B: a positive integer")).unwrap_or(64);
-    assert!(block >= 1 && ks.iter().all(|&k| k >= 1), "K and B: at least 1");
+    let local = match args.get(4).map(String::as_str) {
+        None | Some("global") => false,
+        Some("local") => true,
+        Some(o) => panic!("rebuilds: global or local, not {o}"),
+    };
+    let skin: f64 = args.get(5).map(|a| a.parse().expect("skin: a number")).unwrap_or(CUTOFF - 1.0);
+    assert!((0.0..=CUTOFF - 1.0).contains(&skin), "skin: from 0 to {}", CUTOFF - 1.0);
+    assert!(block >= REACH && ks.iter().all(|&k| k >= 1), "B: at least {REACH} (a pair's grains are less than {REACH} apart); K: at least 1");
     println!("ns per grain-step (fastest of 5 samples), blocks of {block}; ×: against the first n's plain step; -: too few blocks");
-    print!("{:>8} {:>6} {:>6} {:>14}", "n", "pairs", "touch", "plain");
+    print!("{:>8} {:>6} {:>6} {:>6} {:>14}", "n", "pairs", "touch", "build", "plain");
     for k in &ks {
         print!(" {:>14}", format!("K={k}"));
     }
@@ -405,6 +470,20 @@ fn main() {
             }
         }
         pile.rebuild();
+        pile.local = local;
+        pile.keep2 = 0.25 * skin * skin;
+        // Steps per list build, by the plain step over 1024 steps (local lists only).
+        let build = if local {
+            let mut c = pile.clone();
+            let before: u64 = c.lists.iter().map(|l| l.builds).sum();
+            for _ in 0..1024 {
+                c.plain_step();
+            }
+            let builds: u64 = c.lists.iter().map(|l| l.builds).sum::<u64>() - before;
+            format!("{:.1}", 1024.0 * c.lists.len() as f64 / builds.max(1) as f64)
+        } else {
+            "-".to_string()
+        };
         // K steps at a time need at least 2 K + 2 blocks.
         let fits = |k: usize| pile.blocks() >= 2 * k + 2;
         // The same bits both ways: 64 steps plain against 64 skewed, for every K.
@@ -424,14 +503,18 @@ fn main() {
         for &k in &ks {
             row.push(if fits(k) { time(&pile, k, every, steps, 5) } else { f64::NAN });
         }
-        let contacts = (0..pile.pi.len())
-            .filter(|&p| {
-                let (i, j) = (pile.pi[p] as usize, pile.pj[p] as usize);
-                (pile.x[i] - pile.x[j] + pile.shift[p]).powi(2) + (pile.y[i] - pile.y[j]).powi(2) < 1.0
-            })
-            .count();
+        let (mut pairs, mut contacts) = (0, 0);
+        for l in &pile.lists {
+            pairs += l.pi.len();
+            contacts += (0..l.pi.len())
+                .filter(|&p| {
+                    let (i, j) = (l.pi[p] as usize, l.pj[p] as usize);
+                    (pile.x[i] - pile.x[j] + l.shift[p]).powi(2) + (pile.y[i] - pile.y[j]).powi(2) < 1.0
+                })
+                .count();
+        }
         let per = |c: usize| c as f64 / n as f64;
-        print!("{n:>8} {:>6.2} {:>6.2}", per(pile.pi.len()), per(contacts));
+        print!("{n:>8} {:>6.2} {:>6.2} {build:>6}", per(pairs), per(contacts));
         let plain0 = *first.get_or_insert(row[0]);
         for v in &row {
             let cell = if v.is_nan() { "-".to_string() } else { format!("{v:.2} ×{:.2}", v / plain0) };
