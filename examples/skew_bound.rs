@@ -33,7 +33,9 @@
 //!   while its two blocks are in cache): rebuilt once a grain of its two blocks has moved
 //!   skin/2 since its build. Timed with the steps. The `build` column gives steps per list
 //!   build; a test skin of 0.03 rebuilds about as often as the core's lists (every 13.7 steps
-//!   at 10³), and each build costs about what the core's does.
+//!   at 10³). Each build costs more than the core's (brute force over the grains that follow
+//!   in index order, where the core's cell list tries only nearby cells): builds and tests
+//!   come to ≈ 13 ns per grain-step at 10³, against the core's neighbours stage's 6.
 //!
 //! ```text
 //! cargo run --release --example skew_bound -- [n,n,...] [K,K,...] [B] [global|local] [skin]
