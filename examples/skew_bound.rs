@@ -208,7 +208,7 @@ impl Pile {
                     push(&mut l, i, j, false);
                 }
             }
-            l.spans = [(b.saturating_sub(1) * bs, self.span(b).1), (0, 0)];
+            l.spans = [(b.saturating_sub(1) * bs, end), (0, 0)];
         } else {
             for i in n - (REACH - 1)..n {
                 for j in n..i + REACH {
