@@ -207,25 +207,32 @@ dispatch! {
 /// (1/m = `inv`), the predicted velocities read from the sub-grains (`svx`, `svy`, the same
 /// values), the grain forces not stored (`World::grain_mirrors` recomputes them, by the same
 /// arithmetic, when asked). Two arrays fewer written and two fewer read than
-/// [`verlet_body_correct_monomers`], the same velocities and accelerations to the bit.
+/// [`verlet_body_correct_monomers`], the same velocities and accelerations to the bit. With
+/// `fixed`, `sfx`, `sfy` hold fixed-point sums (`sim::fixed`), turned into their values in
+/// place as they are read.
 #[allow(clippy::too_many_arguments)]
 pub fn verlet_body_correct_monomers_lean(
     g: &mut Grains,
-    sfx: &[f64],
-    sfy: &[f64],
+    sfx: &mut [f64],
+    sfy: &mut [f64],
     svx: &[f64],
     svy: &[f64],
     b: BodyTerms,
     dt: f64,
     m: f64,
     inv: f64,
+    fixed: bool,
 ) -> bool {
     let h = 0.5 * dt;
     let n = g.len();
-    let (sfx, sfy, svx, svy) = (&sfx[..n], &sfy[..n], &svx[..n], &svy[..n]);
+    let (sfx, sfy, svx, svy) = (&mut sfx[..n], &mut sfy[..n], &svx[..n], &svy[..n]);
     let (vx, vy, ax, ay) = (&mut g.vx[..n], &mut g.vy[..n], &mut g.ax[..n], &mut g.ay[..n]);
     let mut bad = false;
     for k in 0..n {
+        if fixed {
+            sfx[k] = super::fixed::value(sfx[k]);
+            sfy[k] = super::fixed::value(sfy[k]);
+        }
         let (fxk, fyk) = b.force(sfx[k], sfy[k], m, svx[k], svy[k]);
         let anx = fxk * inv;
         vx[k] += (ax[k] + anx) * h;

@@ -4,6 +4,7 @@
 pub mod bits;
 pub mod checkpoint;
 pub mod contact_events;
+pub mod fixed;
 pub mod init;
 pub mod integrate;
 pub mod neighbors;

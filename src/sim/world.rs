@@ -5,6 +5,7 @@ use std::borrow::Cow;
 
 use super::contact_events::{self as ce, BaseSlot, Mem};
 use super::bits;
+use super::fixed;
 use super::init;
 use super::integrate;
 use super::neighbors::NeighborList;
@@ -196,6 +197,12 @@ pub struct World {
     /// The grains' `pvx`, `pvy`, `fx`, `fy` are not current (a lean step ran since they
     /// were last written): read them through [`World::grain_mirrors`].
     mirrors_stale: bool,
+    /// A large lean scene (`neighbors::is_large`, shear at the centres): its contact forces
+    /// and impulses are summed in fixed point (`sim::fixed`), so that they do not depend on
+    /// the order the pairs are visited in.
+    order_free: bool,
+    /// A contact term outside the fixed-point range (`sim::fixed::LIMIT`) this step.
+    fixed_overflow: bool,
     /// Tests: step monomers by the plain path (prediction, then the rebuild test's own pass;
     /// the grains' mirrors stored), to compare with the lean one.
     plain_monomer_step: bool,
@@ -326,6 +333,8 @@ impl World {
             rotating,
             gear: (scene.run.integrator == IntegratorKind::Gear5).then(|| integrate::Gear5::new(ng)),
             lean: None,
+            order_free: false,
+            fixed_overflow: false,
             mirrors_stale: false,
             plain_monomer_step: false,
             ec: scene.run.integrator == IntegratorKind::VerletEc,
@@ -360,6 +369,7 @@ impl World {
             w.lean = Some((g.mass[0], g.inv_mass[0]));
         }
         w.neighbors.by_column = super::neighbors::is_large(ns);
+        w.order_free = w.lean.is_some() && w.neighbors.by_column && !w.contact_point;
         w.refresh()?;
         Ok(w)
     }
@@ -410,6 +420,9 @@ impl World {
         self.update_subgrains();
         self.rebuild_neighbors(self.drive_now().y)?;
         self.forces(self.time());
+        if self.fixed_overflow {
+            return Err(self.blow_up_fixed());
+        }
         let g = &mut self.grains;
         for k in 0..g.len() {
             g.ax[k] = g.fx[k] * g.inv_mass[k];
@@ -445,7 +458,7 @@ impl World {
         self.impulse_steps += 1;
         for &k in &self.kicked {
             let k = k as usize;
-            let (jx, jy) = (s.jx[k], s.jy[k]);
+            let (jx, jy) = if self.order_free { (fixed::value(s.jx[k]), fixed::value(s.jy[k])) } else { (s.jx[k], s.jy[k]) };
             if jx == 0.0 && jy == 0.0 {
                 continue;
             }
@@ -627,13 +640,18 @@ impl World {
         }
         clock.lap(&mut self.times.neighbours);
         let ok = if fused {
-            // The body forces in the corrector's pass (timed with it).
-            self.contact_forces_timed(drive, &mut clock);
+            // The body forces in the corrector's pass (timed with it); the lean one also turns
+            // fixed-point sums into values.
+            self.contact_forces_timed(drive, &mut clock, lean.is_some());
             let b = self.body_terms(drive);
-            let s = &self.subs;
+            let s = &mut self.subs;
+            let g = &mut self.grains;
             match lean {
-                Some((m, inv)) => integrate::verlet_body_correct_monomers_lean(&mut self.grains, &s.fx, &s.fy, &s.vx, &s.vy, b, dt, m, inv),
-                None => integrate::verlet_body_correct_monomers(&mut self.grains, &s.fx, &s.fy, b, dt),
+                Some((m, inv)) => {
+                    let fixed = self.order_free;
+                    integrate::verlet_body_correct_monomers_lean(g, &mut s.fx, &mut s.fy, &s.vx, &s.vy, b, dt, m, inv, fixed)
+                }
+                None => integrate::verlet_body_correct_monomers(g, &s.fx, &s.fy, b, dt),
             }
         } else {
             self.forces_timed(drive, &mut clock);
@@ -650,6 +668,9 @@ impl World {
         }
         clock.lap(&mut self.times.correct);
         self.step += 1;
+        if self.fixed_overflow {
+            return Err(self.blow_up_fixed());
+        }
         if !ok {
             return Err(self.blow_up_non_finite());
         }
@@ -673,13 +694,16 @@ impl World {
     }
 
     fn forces_timed(&mut self, drive: DriveState, clock: &mut Clock) {
-        self.contact_forces_timed(drive, clock);
+        self.contact_forces_timed(drive, clock, false);
         self.body_forces(drive);
         clock.lap(&mut self.times.body);
     }
 
-    /// The pair and base stages: the sub-grains' contact forces.
-    fn contact_forces_timed(&mut self, drive: DriveState, clock: &mut Clock) {
+    /// The pair and base stages: the sub-grains' contact forces. In an order-free world the
+    /// sums are left in fixed point with `keep_fixed` (for the lean corrector, which reads
+    /// them so), turned into values otherwise (timed with the base stage).
+    fn contact_forces_timed(&mut self, drive: DriveState, clock: &mut Clock, keep_fixed: bool) {
+        self.fixed_overflow = false;
         self.subs.fx.fill(0.0);
         self.subs.fy.fill(0.0);
         if self.contact_point {
@@ -688,6 +712,10 @@ impl World {
         self.pair_forces();
         clock.lap(&mut self.times.pairs);
         self.base_forces(drive);
+        if self.order_free && !keep_fixed {
+            fixed::to_values(&mut self.subs.fx);
+            fixed::to_values(&mut self.subs.fy);
+        }
         clock.lap(&mut self.times.base);
     }
 
@@ -915,16 +943,19 @@ impl World {
     }
 
     fn pair_forces(&mut self) {
-        match (self.ec, self.contact_point) {
-            (false, false) => self.pair_forces_plain(),
-            (true, false) => self.pair_forces_ec(),
-            (false, true) => self.pair_forces_general::<false>(),
-            (true, true) => self.pair_forces_general::<true>(),
+        match (self.ec, self.contact_point, self.order_free) {
+            (false, false, false) => self.pair_forces_plain::<false>(),
+            (false, false, true) => self.pair_forces_plain::<true>(),
+            (true, false, false) => self.pair_forces_ec::<false>(),
+            (true, false, true) => self.pair_forces_ec::<true>(),
+            (false, true, _) => self.pair_forces_general::<false>(),
+            (true, true, _) => self.pair_forces_general::<true>(),
         }
     }
 
-    /// The default path: shear at the sub-grain centres, no event correction.
-    fn pair_forces_plain(&mut self) {
+    /// The default path: shear at the sub-grain centres, no event correction. With `FIXED`,
+    /// the sums in fixed point (`sim::fixed`).
+    fn pair_forces_plain<const FIXED: bool>(&mut self) {
         let law = self.pair_law;
         let nl = &self.neighbors;
         let s = &mut self.subs;
@@ -933,18 +964,25 @@ impl World {
         let n = s.x.len();
         let (x, y, vx, vy) = (&s.x[..n], &s.y[..n], &s.vx[..n], &s.vy[..n]);
         let (fxs, fys) = (&mut s.fx[..n], &mut s.fy[..n]);
+        let mut bad = false;
         for p in 0..np {
             let (i, j) = (pi[p] as usize, pj[p] as usize);
             assert!(i < n && j < n);
             let rx = x[i] - x[j] + shift[p];
             let ry = y[i] - y[j];
             if let Some((fx, fy)) = law.pair_force(rx, ry, vx[i] - vx[j], vy[i] - vy[j]) {
-                fxs[i] += fx;
-                fys[i] += fy;
-                fxs[j] -= fx;
-                fys[j] -= fy;
+                if FIXED {
+                    bad |= !(fixed::in_range(fx) & fixed::in_range(fy));
+                    fixed_pair(fxs, fys, i, j, fx, fy);
+                } else {
+                    fxs[i] += fx;
+                    fys[i] += fy;
+                    fxs[j] -= fx;
+                    fys[j] -= fy;
+                }
             }
         }
+        self.fixed_overflow |= bad;
     }
 
     /// Shear at the contact point (`model.shear_at = "contact"`): the relative velocity is
@@ -1034,7 +1072,8 @@ impl World {
     /// a branch-free one over the whole list picks the pairs in contact or remembered as in
     /// contact (a few in ten: a branch on that test mispredicts), then those pairs, in list
     /// order, get exactly the arithmetic of a single pass (the same sums in the same order).
-    fn pair_forces_ec(&mut self) {
+    /// With `FIXED`, the sums in fixed point (`sim::fixed`).
+    fn pair_forces_ec<const FIXED: bool>(&mut self) {
         let law = self.pair_law;
         let dt = self.dt;
         let r = law.range;
@@ -1062,6 +1101,7 @@ impl World {
             unsafe { hits.set_len(m) };
         }
         let mut any = false;
+        let mut bad = false;
         // The word of `active` that holds the bit of the current pair, kept in a register
         // while the hits (in list order) stay in it: written back when they leave it. (Set
         // and cleared in memory, each hit's read waited for the last hit's write.)
@@ -1086,10 +1126,15 @@ impl World {
                 let (nx, ny) = (rx / d, ry / d);
                 let (vx, vy) = (vx[i] - vx[j], vy[i] - vy[j]);
                 let (fx, fy) = law.force_along(nx, ny, d, vx, vy);
-                fxs[i] += fx;
-                fys[i] += fy;
-                fxs[j] -= fx;
-                fys[j] -= fy;
+                if FIXED {
+                    bad |= !(fixed::in_range(fx) & fixed::in_range(fy));
+                    fixed_pair(fxs, fys, i, j, fx, fy);
+                } else {
+                    fxs[i] += fx;
+                    fys[i] += fy;
+                    fxs[j] -= fx;
+                    fys[j] -= fy;
+                }
                 let el = law.km * (r - d);
                 let now = Mem { active: true, d, vn: vx * nx + vy * ny, damp: (fx - el * nx, fy - el * ny) };
                 // A contact that began this step: its bit set (a continuing one has it). The
@@ -1112,10 +1157,15 @@ impl World {
                 ce::exit(r, &mem[p], dt)
             };
             if let Some((jx, jy)) = kick {
-                jxs[i] += jx;
-                jys[i] += jy;
-                jxs[j] -= jx;
-                jys[j] -= jy;
+                if FIXED {
+                    bad |= !(fixed::in_range(jx) & fixed::in_range(jy));
+                    fixed_pair(jxs, jys, i, j, jx, jy);
+                } else {
+                    jxs[i] += jx;
+                    jys[i] += jy;
+                    jxs[j] -= jx;
+                    jys[j] -= jy;
+                }
                 any = true;
                 kicked.extend([i as u32, j as u32]);
             }
@@ -1124,6 +1174,7 @@ impl World {
             active[wi] = word;
         }
         self.impulses |= any;
+        self.fixed_overflow |= bad;
     }
 
     fn base_forces(&mut self, drive: DriveState) {
@@ -1140,6 +1191,8 @@ impl World {
         let h = prof.height;
         let track = self.track_contacts;
         let (ec, dt) = (self.ec, self.dt);
+        let order_free = self.order_free;
+        let mut bad = false;
         if track {
             self.touch.touching.clear();
             self.touch.touching.resize(bits::words(self.grains.len()), 0);
@@ -1157,7 +1210,9 @@ impl World {
             let yr = s.y[k] - drive.y;
             if yr >= reach {
                 if ec {
-                    if self.base_mem_n[q] > 0 && base_events(&self.base_mem[q], &BaseSlot::default(), k, s, event_range, pair.range, dt) {
+                    if self.base_mem_n[q] > 0
+                        && base_events(&self.base_mem[q], &BaseSlot::default(), k, s, event_range, pair.range, dt, order_free, &mut bad)
+                    {
                         any_kick = true;
                         self.kicked.push(k as u32);
                     }
@@ -1258,13 +1313,22 @@ impl World {
                     }
                 });
             }
-            s.fx[k] += fx;
-            s.fy[k] += fy;
+            if order_free {
+                bad |= !(fixed::in_range(fx) & fixed::in_range(fy));
+                fixed::add(&mut s.fx[k], fixed::quantize(fx));
+                fixed::add(&mut s.fy[k], fixed::quantize(fy));
+            } else {
+                s.fx[k] += fx;
+                s.fy[k] += fy;
+            }
             if contact_point {
                 s.tq[k] += tq;
             }
             self.base_next_n[q] = cur.n;
-            if ec && (cur.n > 0 || self.base_mem_n[q] > 0) && base_events(&self.base_mem[q], cur, k, s, event_range, pair.range, dt) {
+            if ec
+                && (cur.n > 0 || self.base_mem_n[q] > 0)
+                && base_events(&self.base_mem[q], cur, k, s, event_range, pair.range, dt, order_free, &mut bad)
+            {
                 any_kick = true;
                 self.kicked.push(k as u32);
             }
@@ -1277,6 +1341,7 @@ impl World {
             std::mem::swap(&mut self.base_mem_n, &mut self.base_next_n);
         }
         self.impulses |= any_kick;
+        self.fixed_overflow |= bad;
         self.min_base_distance = min_s;
         self.deepest_sub = deepest;
     }
@@ -1404,6 +1469,18 @@ impl World {
         }
     }
 
+    fn blow_up_fixed(&self) -> Error {
+        Error::BlowUp {
+            step: self.step,
+            time: self.time(),
+            grain: self.first_bad_grain(),
+            what: format!(
+                "a contact force or impulse outside ±{} (the range of the order-free sums of large scenes, sim::fixed)",
+                fixed::LIMIT
+            ),
+        }
+    }
+
     fn blow_up_leak(&self) -> Error {
         let k = self.deepest_sub as usize;
         Error::BlowUp {
@@ -1480,15 +1557,37 @@ fn body_forces_monomers(
 
 /// Event-correction impulses on sub-grain k from the base contacts that began (in `cur`,
 /// not in `prev`) or ended (in `prev`, not in `cur`) within the step. Returns true if any.
-fn base_events(prev: &BaseSlot, cur: &BaseSlot, k: usize, s: &mut Subs, wall_range: f64, tip_range: f64, dt: f64) -> bool {
+/// With `fixed`, the impulses are summed in fixed point (`sim::fixed`; `bad` set for one
+/// outside its range).
+#[allow(clippy::too_many_arguments)]
+fn base_events(
+    prev: &BaseSlot,
+    cur: &BaseSlot,
+    k: usize,
+    s: &mut Subs,
+    wall_range: f64,
+    tip_range: f64,
+    dt: f64,
+    fixed: bool,
+    bad: &mut bool,
+) -> bool {
     let range = |key: i64| if key.rem_euclid(4) == 3 { tip_range } else { wall_range };
     let mut any = false;
+    let mut kick = |s: &mut Subs, jx: f64, jy: f64| {
+        if fixed {
+            *bad |= !(fixed::in_range(jx) & fixed::in_range(jy));
+            fixed::add(&mut s.jx[k], fixed::quantize(jx));
+            fixed::add(&mut s.jy[k], fixed::quantize(jy));
+        } else {
+            s.jx[k] += jx;
+            s.jy[k] += jy;
+        }
+    };
     for i in 0..cur.n as usize {
         if prev.find(cur.keys[i]).is_none()
             && let Some((jx, jy)) = ce::entry(range(cur.keys[i]), &cur.mem[i], dt)
         {
-            s.jx[k] += jx;
-            s.jy[k] += jy;
+            kick(s, jx, jy);
             any = true;
         }
     }
@@ -1496,12 +1595,22 @@ fn base_events(prev: &BaseSlot, cur: &BaseSlot, k: usize, s: &mut Subs, wall_ran
         if cur.find(prev.keys[i]).is_none()
             && let Some((jx, jy)) = ce::exit(range(prev.keys[i]), &prev.mem[i], dt)
         {
-            s.jx[k] += jx;
-            s.jy[k] += jy;
+            kick(s, jx, jy);
             any = true;
         }
     }
     any
+}
+
+/// The pair term (`fx`, `fy`) added to sub-grain i's fixed-point sums and taken from j's
+/// (`sim::fixed`; the two integers are exact negatives).
+#[inline(always)]
+fn fixed_pair(fxs: &mut [f64], fys: &mut [f64], i: usize, j: usize, fx: f64, fy: f64) {
+    let (qx, qy) = (fixed::quantize(fx), fixed::quantize(fy));
+    fixed::add(&mut fxs[i], qx);
+    fixed::add(&mut fys[i], qy);
+    fixed::add(&mut fxs[j], -qx);
+    fixed::add(&mut fys[j], -qy);
 }
 
 /// FNV-1a, 64 bit.
@@ -1705,6 +1814,42 @@ mod tests {
         let n = w.near_base.len();
         [w.base_mem.len(), w.base_next.len(), w.base_mem_n.len(), w.base_next_n.len()] == [n; 4]
             && (0..n).all(|q| w.base_mem_n[q] == w.base_mem[q].n && w.base_next_n[q] == w.base_next[q].n)
+    }
+
+    /// A large monomer scene sums its contact forces and impulses in fixed point, so its
+    /// trajectory does not depend on the order of the pair list: listed by rows instead of
+    /// by column (the same pairs in another order), it stays the same to the bit; with the
+    /// sums in floating point (the control) the two orders part.
+    #[test]
+    fn order_free_sums_do_not_depend_on_the_list_order() {
+        use crate::sim::neighbors::BY_COLUMN_FROM;
+        let scene = crate::perf::wide_scene(BY_COLUMN_FROM + 1000).unwrap();
+        let col = World::new(&scene).unwrap();
+        assert!(col.order_free && col.ec, "the wide scene is not order-free under verlet_ec");
+        let (mut col_fp, mut row_fp) = (col.clone(), col.clone());
+        let mut row = col.clone();
+        for w in [&mut row, &mut row_fp] {
+            w.neighbors.by_column = false;
+        }
+        for w in [&mut col_fp, &mut row_fp] {
+            w.order_free = false;
+        }
+        let mut worlds = [col, row, col_fp, row_fp];
+        for w in &mut worlds {
+            w.refresh().unwrap();
+        }
+        assert_ne!(worlds[0].neighbors.i, worlds[1].neighbors.i, "the same order both ways");
+        for step in 1..=1500 {
+            for w in &mut worlds {
+                w.step().unwrap();
+            }
+            if step % 250 == 0 {
+                assert_eq!(worlds[0].state_hash(), worlds[1].state_hash(), "order-free sums apart at step {step}");
+            }
+        }
+        assert!(worlds[0].impulse_steps > 100, "too few steps with impulses: {}", worlds[0].impulse_steps);
+        assert!(worlds[0].neighbors.builds > 20);
+        assert_ne!(worlds[2].state_hash(), worlds[3].state_hash(), "floating-point sums in two orders gave the same bits");
     }
 
     /// A scene from `BY_COLUMN_FROM` sub-grains on is numbered in x order and listed by
