@@ -161,22 +161,25 @@ impl NeighborList {
     /// width `width`: every pair of blocks of `MOTION_BLOCK` consecutive sub-grains whose x
     /// ranges (each block's least and greatest x) come closer than cutoff + `LOCAL_MARGIN`,
     /// across the periodic boundary too. Not made (the test stays off) unless every
-    /// position lies in [0, Λ).
+    /// position lies in [−Λ/4, 5Λ/4) (grains a little outside the box: an order-free world
+    /// wraps them at fixed steps only).
     pub(crate) fn make_near_blocks(&mut self, width: f64) {
         self.near_blocks.clear();
         self.local = false;
         let x = &self.x_ref;
-        if x.is_empty() || !x.iter().all(|v| (0.0..width).contains(v)) {
+        if x.is_empty() || !x.iter().all(|v| (-0.25 * width..1.25 * width).contains(v)) {
             return;
         }
         let reach = self.cutoff + LOCAL_MARGIN;
-        // Each block's range, and its copy one period on: a pair across the boundary is then
-        // a pair of overlapping or close ranges too.
+        // Each block's range, and its copies one period either way: two blocks' x differ by
+        // less than 1.5 Λ, so their minimum image is one of these, and a pair across the
+        // boundary is then a pair of overlapping or close ranges too.
         let mut ranges: Vec<(f64, f64, u32)> = Vec::new();
         for (b, xs) in x.chunks(MOTION_BLOCK).enumerate() {
             let (lo, hi) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), &v| (a.min(v), c.max(v)));
-            ranges.push((lo, hi, b as u32));
-            ranges.push((lo + width, hi + width, b as u32));
+            for shift in [-width, 0.0, width] {
+                ranges.push((lo + shift, hi + shift, b as u32));
+            }
         }
         ranges.sort_by(|p, q| p.0.total_cmp(&q.0));
         for (t, &(_, hi, a)) in ranges.iter().enumerate() {
@@ -730,9 +733,22 @@ mod tests {
         nl.x_ref = spans.iter().flat_map(|&(lo, hi)| (0..b).map(move |k| lo + (hi - lo) * k as f64 / (b - 1) as f64)).collect();
         nl.make_near_blocks(100.0);
         assert!(nl.local);
-        assert_eq!(nl.near_blocks, vec![(0, 0), (0, 2), (0, 3), (1, 1), (2, 2), (3, 3), (4, 4)]);
-        // A position outside the box: no local test.
-        nl.x_ref[3] = 100.0;
+        let want = vec![(0, 0), (0, 2), (0, 3), (1, 1), (2, 2), (3, 3), (4, 4)];
+        assert_eq!(nl.near_blocks, want);
+        // Strays a little outside the box (block 3 past Λ, block 0 below 0): the same blocks.
+        nl.x_ref[4 * b - 1] = 100.3;
+        nl.x_ref[0] = -0.5;
+        nl.make_near_blocks(100.0);
+        assert!(nl.local);
+        assert_eq!(nl.near_blocks, want);
+        // Block 1 strayed below 0 by 51 (its copy a period on comes within reach of block 3's
+        // copy, as its minimum image says): one more pair.
+        nl.x_ref[b] = -1.0;
+        nl.make_near_blocks(100.0);
+        assert!(nl.near_blocks.contains(&(1, 3)) && nl.near_blocks.contains(&(0, 1)), "{:?}", nl.near_blocks);
+        // A position farther than Λ/4 outside the box: no local test.
+        nl.x_ref[b] = 50.0;
+        nl.x_ref[3] = 126.0;
         nl.make_near_blocks(100.0);
         assert!(!nl.local && nl.near_blocks.is_empty());
     }

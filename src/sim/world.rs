@@ -203,6 +203,8 @@ pub struct World {
     order_free: bool,
     /// A contact term outside the fixed-point range (`sim::fixed::LIMIT`) this step.
     fixed_overflow: bool,
+    /// Tests: rebuild the lists at every step, whatever the rebuild test says.
+    pub(crate) rebuild_every_step: bool,
     /// Tests: step monomers by the plain path (prediction, then the rebuild test's own pass;
     /// the grains' mirrors stored), to compare with the lean one.
     plain_monomer_step: bool,
@@ -264,6 +266,11 @@ pub struct World {
     /// Number of backstop events so far.
     pub backstops: u64,
 }
+
+/// Steps between the wraps of an order-free world's grains into the box (see
+/// `World::wraps_at`): 1.28 time units at the default dt, over which a grain strays at most a
+/// fraction of a grain length outside [0, Λ) in the runs of the speed study.
+pub(crate) const WRAP_EVERY: u64 = 256;
 
 impl World {
     /// Build the initial state of a scene: validated, grains dropped by [`init::place`].
@@ -335,6 +342,7 @@ impl World {
             lean: None,
             order_free: false,
             fixed_overflow: false,
+            rebuild_every_step: false,
             mirrors_stale: false,
             plain_monomer_step: false,
             ec: scene.run.integrator == IntegratorKind::VerletEc,
@@ -418,7 +426,8 @@ impl World {
         // Current again (and the forces below write fx, fy).
         self.mirrors_stale = false;
         self.update_subgrains();
-        self.rebuild_neighbors(self.drive_now().y)?;
+        let wrap = self.wraps_at(self.step);
+        self.rebuild_neighbors(self.drive_now().y, wrap)?;
         self.forces(self.time());
         if self.fixed_overflow {
             return Err(self.blow_up_fixed());
@@ -635,8 +644,11 @@ impl World {
             Some(m) => self.neighbors.needs_rebuild_blocks(m, &self.motion_blocks, drive.y),
             None => self.neighbors.needs_rebuild(&self.subs.x, &self.subs.y, drive.y),
         };
-        if rebuild {
-            self.rebuild_neighbors(drive.y)?;
+        // An order-free world wraps its grains into the box at fixed steps only (and rebuilds
+        // there), so that its bits do not depend on when the lists are rebuilt.
+        let wrap = self.wraps_at(self.step + 1);
+        if rebuild || (wrap && self.order_free) || self.rebuild_every_step {
+            self.rebuild_neighbors(drive.y, wrap)?;
         }
         clock.lap(&mut self.times.neighbours);
         let ok = if fused {
@@ -771,20 +783,32 @@ impl World {
         }
     }
 
-    /// Wrap grains into the box, recompute sub-grains, rebuild the pair list and the list of
-    /// sub-grains near the base.
+    /// Whether the rebuild of the positions at step `step` wraps the grains into the box:
+    /// always, except in an order-free world, which wraps them at every `WRAP_EVERY`-th step
+    /// only (and rebuilds there whatever the rebuild test says). Wrapping moves a grain by
+    /// −Λ ⌊x/Λ⌋, which rounds; at fixed steps it rounds the same whatever the lists'
+    /// schedule, and together with the order-free sums the trajectory does not depend on
+    /// when, or how often, the lists are rebuilt.
+    fn wraps_at(&self, step: u64) -> bool {
+        !self.order_free || step.is_multiple_of(WRAP_EVERY)
+    }
+
+    /// Wrap grains into the box (with `wrap`), recompute sub-grains, rebuild the pair list and
+    /// the list of sub-grains near the base.
     /// `drive_y`: the base's height at the time of the positions.
-    fn rebuild_neighbors(&mut self, drive_y: f64) -> Result<()> {
+    fn rebuild_neighbors(&mut self, drive_y: f64, wrap: bool) -> Result<()> {
         let width = self.width();
         let g = &mut self.grains;
-        for k in 0..g.len() {
-            if !(0.0..width).contains(&g.x[k]) {
-                let im = (g.x[k] / width).floor();
-                g.x[k] -= im * width;
-                if g.x[k] >= width {
-                    g.x[k] -= width;
+        if wrap {
+            for k in 0..g.len() {
+                if !(0.0..width).contains(&g.x[k]) {
+                    let im = (g.x[k] / width).floor();
+                    g.x[k] -= im * width;
+                    if g.x[k] >= width {
+                        g.x[k] -= width;
+                    }
+                    g.image[k] += im as i64;
                 }
-                g.image[k] += im as i64;
             }
         }
         self.update_subgrains();
@@ -1850,6 +1874,45 @@ mod tests {
         assert!(worlds[0].impulse_steps > 100, "too few steps with impulses: {}", worlds[0].impulse_steps);
         assert!(worlds[0].neighbors.builds > 20);
         assert_ne!(worlds[2].state_hash(), worlds[3].state_hash(), "floating-point sums in two orders gave the same bits");
+    }
+
+    /// An order-free world (fixed-point sums, wraps at fixed steps) takes the same steps to the
+    /// bit whether its lists are rebuilt by the rebuild test or at every step; with
+    /// floating-point sums and a wrap at every rebuild (the control) the two part.
+    #[test]
+    fn order_free_trajectory_does_not_depend_on_the_rebuild_schedule() {
+        use crate::sim::neighbors::BY_COLUMN_FROM;
+        let scene = crate::perf::wide_scene(BY_COLUMN_FROM + 1000).unwrap();
+        let mut by_test = World::new(&scene).unwrap();
+        assert!(by_test.order_free);
+        // The grains nearest the boundary (numbered in x order) thrown across it.
+        let n = by_test.grains.len();
+        for g in (0..50).chain(n - 50..n) {
+            by_test.set_velocity(g, if g < 50 { -0.5 } else { 0.5 }, 0.0, 0.0);
+        }
+        let mut every = by_test.clone();
+        every.rebuild_every_step = true;
+        let (mut fp, mut fp_every) = (by_test.clone(), every.clone());
+        for w in [&mut fp, &mut fp_every] {
+            w.order_free = false;
+        }
+        let mut worlds = [by_test, every, fp, fp_every];
+        let width = worlds[0].width();
+        let mut strayed = false;
+        for step in 1..=1500 {
+            for w in &mut worlds {
+                w.step().unwrap();
+            }
+            strayed |= worlds[0].grains.x.iter().any(|x| !(0.0..width).contains(x));
+            if step % 250 == 0 {
+                assert_eq!(worlds[0].state_hash(), worlds[1].state_hash(), "rebuild schedules apart at step {step}");
+            }
+        }
+        let (a, b) = (worlds[0].neighbors.builds, worlds[1].neighbors.builds);
+        assert!(b >= 1500 && a * 5 < b, "builds: {a} by the test, {b} every step");
+        // Grains crossed the boundary between wraps, and the wraps moved some (so both count).
+        assert!(strayed && worlds[0].grains.image.iter().any(|&i| i != 0));
+        assert_ne!(worlds[2].state_hash(), worlds[3].state_hash(), "the control's schedules gave the same bits");
     }
 
     /// A scene from `BY_COLUMN_FROM` sub-grains on is numbered in x order and listed by
