@@ -11,6 +11,7 @@ pub mod neighbors;
 mod pair_filter;
 pub mod rng;
 pub mod simd;
+pub mod strip;
 pub mod world;
 
 pub use world::World;

@@ -1,0 +1,243 @@
+//! One block's pair list from the sub-grains of a few blocks: the local build a time-skewed
+//! step needs (docs/PERFORMANCE.md, issue 6 item 3), run while those blocks are in cache.
+//!
+//! A large monomer scene is numbered in x order, so a block of consecutive indices is a
+//! narrow strip of the box. The list of block b holds the pairs whose higher index is in b
+//! and whose lower index is in b or in given earlier blocks (b − 1; block 0 for the list
+//! across the periodic seam). Only those few blocks are binned, in a cell grid over their
+//! own bounding box, with every position taken to the minimum image of the block's first
+//! sub-grain, so that the seam needs no special case. The pairs come out by higher index, and
+//! for each in cell order, with the shift convention of [`super::neighbors::NeighborList`]:
+//! the separation is x_lo − x_hi + shift.
+//!
+//! The cell grid is skipped (every candidate tried) when the blocks are so spread in y that
+//! it would have many more cells than sub-grains (a grain thrown high above the pile).
+
+use std::ops::Range;
+
+/// Scratch of [`block_pairs`], kept between builds.
+#[derive(Clone, Debug, Default)]
+pub struct StripScratch {
+    /// (x taken to the block's image, y, index) of every sub-grain binned, in cell order.
+    sorted: Vec<(f64, f64, u32)>,
+    /// The image shift of each binned sub-grain (its x + shift is the x binned), in the
+    /// order of `sorted`.
+    shift: Vec<f64>,
+    cell_start: Vec<u32>,
+    cursor: Vec<u32>,
+    /// Cell column and row of each item.
+    cell_of: Vec<(u32, u32)>,
+    items: Vec<(f64, f64, u32, f64)>,
+}
+
+/// The pairs closer than `cutoff` whose higher sub-grain lies in `own` and lower in one of
+/// `lower` (ranges of indices before `own`, or block 0 for the last block's list across the
+/// seam) or, with `with_own`, in `own` too, in a periodic box of width `width`; appended to
+/// `pi` (lower), `pj` (higher) and `shifts`. Monomers: every pair of distinct sub-grains is a
+/// candidate.
+#[allow(clippy::too_many_arguments)]
+pub fn block_pairs(
+    x: &[f64],
+    y: &[f64],
+    own: Range<usize>,
+    lower: &[Range<usize>],
+    with_own: bool,
+    width: f64,
+    cutoff: f64,
+    scratch: &mut StripScratch,
+    pi: &mut Vec<u32>,
+    pj: &mut Vec<u32>,
+    shifts: &mut Vec<f64>,
+) {
+    if own.is_empty() {
+        return;
+    }
+    let c2 = cutoff * cutoff;
+    let x0 = x[own.start];
+    let half = 0.5 * width;
+    // Every candidate's x at its image nearest x0 (sub-grains stray at most a little outside
+    // the box, and a block spans much less than Λ/2: one comparison either way).
+    let image = |v: f64| {
+        let d = v - x0;
+        if d > half {
+            -width
+        } else if d < -half {
+            width
+        } else {
+            0.0
+        }
+    };
+    let items = &mut scratch.items;
+    items.clear();
+    for r in lower.iter().chain(std::iter::once(&own)) {
+        for k in r.clone() {
+            let s = image(x[k]);
+            items.push((x[k] + s, y[k], k as u32, s));
+        }
+    }
+    let (mut xmin, mut xmax, mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for &(xs, ys, _, _) in items.iter() {
+        xmin = xmin.min(xs);
+        xmax = xmax.max(xs);
+        ymin = ymin.min(ys);
+        ymax = ymax.max(ys);
+    }
+    let n = items.len();
+    let nx = ((xmax - xmin) / cutoff).floor() as usize + 1;
+    let ny = ((ymax - ymin) / cutoff).floor() as usize + 1;
+    let is_own = |k: u32| own.contains(&(k as usize));
+    // A candidate of a lower block (every index below the block's), or of the block itself
+    // below the probe: one test, branch free below.
+    let below = if with_own { u32::MAX } else { own.start as u32 };
+    let takes = |kb: u32, ka: u32| (kb < ka) & (kb < below);
+    let mut push = |lo: u32, hi: u32, shift: f64| {
+        pi.push(lo);
+        pj.push(hi);
+        shifts.push(shift);
+    };
+    if !(xmin.is_finite() && ymin.is_finite() && xmax.is_finite() && ymax.is_finite()) || nx.saturating_mul(ny) > 4 * n + 64 {
+        // Every candidate against every sub-grain of the block, by higher index.
+        for a in 0..n {
+            let (xa, ya, ka, sa) = items[a];
+            if !is_own(ka) {
+                continue;
+            }
+            for &(xb, yb, kb, sb) in items.iter() {
+                let (dx, dy) = (xb - xa, yb - ya);
+                if takes(kb, ka) && dx * dx + dy * dy < c2 {
+                    push(kb, ka, sb - sa);
+                }
+            }
+        }
+        return;
+    }
+    let ncell = nx * ny;
+    let (start, cursor, cell_of) = (&mut scratch.cell_start, &mut scratch.cursor, &mut scratch.cell_of);
+    let (sorted, shift) = (&mut scratch.sorted, &mut scratch.shift);
+    start.clear();
+    start.resize(ncell + 1, 0);
+    cell_of.clear();
+    let (nxf, nyf) = ((nx - 1) as f64, (ny - 1) as f64);
+    for &(xs, ys, _, _) in items.iter() {
+        let cx = ((xs - xmin) / cutoff).max(0.0).min(nxf) as usize;
+        let cy = ((ys - ymin) / cutoff).max(0.0).min(nyf) as usize;
+        cell_of.push((cx as u32, cy as u32));
+        start[cx * ny + cy + 1] += 1;
+    }
+    let mut acc = 0;
+    for v in start.iter_mut() {
+        acc += *v;
+        *v = acc;
+    }
+    sorted.clear();
+    sorted.resize(n, (0.0, 0.0, 0));
+    shift.clear();
+    shift.resize(n, 0.0);
+    cursor.clear();
+    cursor.extend_from_slice(&start[..ncell]);
+    for (t, &(xs, ys, k, s)) in items.iter().enumerate() {
+        let (cx, cy) = cell_of[t];
+        let c = cx as usize * ny + cy as usize;
+        let at = cursor[c] as usize;
+        sorted[at] = (xs, ys, k);
+        shift[at] = s;
+        cursor[c] += 1;
+    }
+    // The block's sub-grains by index (they are the last `own.len()` items, in order). Every
+    // candidate is written at slot m and m advanced by whether it is a pair (branch free: the
+    // test is unpredictable).
+    for t in n - own.len()..n {
+        let (xa, ya, ka, sa) = items[t];
+        let (cx, cy) = (cell_of[t].0 as usize, cell_of[t].1 as usize);
+        let (r0, r1) = (cy.saturating_sub(1), (cy + 1).min(ny - 1));
+        let runs = (cx.saturating_sub(1)..=(cx + 1).min(nx - 1)).map(|ex| (start[ex * ny + r0] as usize, start[ex * ny + r1 + 1] as usize));
+        let mut runs_a = [(0usize, 0usize); 3];
+        let mut room = 0;
+        for (slot, r) in runs_a.iter_mut().zip(runs) {
+            *slot = r;
+            room += r.1 - r.0;
+        }
+        pi.reserve(room);
+        pj.reserve(room);
+        shifts.reserve(room);
+        let m0 = pi.len();
+        let (si, sj, ss) = (&mut pi.spare_capacity_mut()[..room], &mut pj.spare_capacity_mut()[..room], &mut shifts.spare_capacity_mut()[..room]);
+        let mut m = 0;
+        for &(lo, hi) in &runs_a {
+            for b in lo..hi {
+                let (xb, yb, kb) = sorted[b];
+                let (dx, dy) = (xb - xa, yb - ya);
+                // m < room: one slot per candidate at most.
+                si[m].write(kb);
+                sj[m].write(ka);
+                ss[m].write(shift[b] - sa);
+                m += (takes(kb, ka) & (dx * dx + dy * dy < c2)) as usize;
+            }
+        }
+        // SAFETY: the first m ≤ room spare slots of each were written above.
+        unsafe {
+            pi.set_len(m0 + m);
+            pj.set_len(m0 + m);
+            shifts.set_len(m0 + m);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::neighbors::brute_force_into;
+    use crate::sim::rng::SplitMix64;
+
+    /// The pairs of every block's list (and the seam's), gathered, are the pairs of the
+    /// brute-force list whose indices lie in the same or neighbouring blocks, with the same
+    /// shifts; here that is every pair (the pile is numbered in x order).
+    #[test]
+    fn block_lists_are_the_brute_force_pairs() {
+        let mut rng = SplitMix64::new(11);
+        let (width, cutoff, b) = (40.0, 1.3, 32usize);
+        for spread in [false, true] {
+            // Grains on a jittered lattice 8 high, numbered in x order; some strayed outside
+            // [0, Λ) (as between an order-free world's wraps) and, with `spread`, one thrown
+            // far above (the brute-force branch).
+            let mut pts: Vec<(f64, f64)> = Vec::new();
+            for c in 0..(width / 0.9) as usize {
+                for r in 0..8 {
+                    pts.push((c as f64 * 0.9 + 0.3 * rng.uniform() - 0.4, r as f64 * 0.9 + 0.3 * rng.uniform()));
+                }
+            }
+            pts.sort_by(|p, q| p.0.total_cmp(&q.0));
+            pts.last_mut().unwrap().0 = width + 0.2;
+            if spread {
+                let n = pts.len();
+                pts[40].1 = 500.0;
+                pts[n - 3].1 = 300.0;
+            }
+            let (x, y): (Vec<f64>, Vec<f64>) = pts.into_iter().unzip();
+            assert!(x[0] < 0.0 && *x.last().unwrap() >= width);
+            let n = x.len();
+            let (mut wi, mut wj, mut ws) = (Vec::new(), Vec::new(), Vec::new());
+            brute_force_into(&x, &y, &(0..n as u32).collect::<Vec<_>>(), width, cutoff, &mut wi, &mut wj, &mut ws);
+            let mut want: Vec<(u32, u32, i64)> = wi.iter().zip(&wj).zip(&ws).map(|((&i, &j), &s)| (i, j, s.round() as i64)).collect();
+            want.sort_unstable();
+            let nb = n.div_ceil(b);
+            let blk = |k: usize| k * b..((k + 1) * b).min(n);
+            let mut scratch = StripScratch::default();
+            let (mut gi, mut gj, mut gs) = (Vec::new(), Vec::new(), Vec::new());
+            for k in 0..nb {
+                let lower: Vec<Range<usize>> = if k == 0 { vec![] } else { vec![blk(k - 1)] };
+                let before = gj.len();
+                block_pairs(&x, &y, blk(k), &lower, true, width, cutoff, &mut scratch, &mut gi, &mut gj, &mut gs);
+                assert!(gj[before..].windows(2).all(|w| w[0] <= w[1]), "block {k}: not by higher index");
+            }
+            // The seam: the last block's pairs with block 0.
+            block_pairs(&x, &y, blk(nb - 1), &[blk(0)], false, width, cutoff, &mut scratch, &mut gi, &mut gj, &mut gs);
+            let mut got: Vec<(u32, u32, i64)> = gi.iter().zip(&gj).zip(&gs).map(|((&i, &j), &s)| (i, j, s.round() as i64)).collect();
+            got.sort_unstable();
+            let seam = got.iter().filter(|p| p.2 != 0).count();
+            // (Each pair once: no list repeats another's.)
+            assert_eq!(got, want, "spread {spread}");
+            assert!(seam > 5 && want.len() > 3 * n / 2, "spread {spread}: {seam} seam pairs, {} pairs", want.len());
+        }
+    }
+}
