@@ -123,7 +123,7 @@ const PREDICT_BLOCK: usize = neighbors::MOTION_BLOCK;
 dispatch! {
 /// [`verlet_predict_monomers`] for grains `lo..hi`; with `lean`, without the grains'
 /// predicted velocities.
-fn predict_monomers_block(g: &mut Grains, s: &mut Subs, dt: f64, lo: usize, hi: usize, lean: bool) {
+pub(crate) fn predict_monomers_block(g: &mut Grains, s: &mut Subs, dt: f64, lo: usize, hi: usize, lean: bool) {
     let h = 0.5 * dt * dt;
     let (x, v, a, pv, sx, sv) = (&mut g.x[lo..hi], &g.vx[lo..hi], &g.ax[lo..hi], &mut g.pvx[lo..hi], &mut s.x[lo..hi], &mut s.vx[lo..hi]);
     let (y, w, b, pw, sy, sw) = (&mut g.y[lo..hi], &g.vy[lo..hi], &g.ay[lo..hi], &mut g.pvy[lo..hi], &mut s.y[lo..hi], &mut s.vy[lo..hi]);
@@ -209,7 +209,8 @@ dispatch! {
 /// arithmetic, when asked). Two arrays fewer written and two fewer read than
 /// [`verlet_body_correct_monomers`], the same velocities and accelerations to the bit. With
 /// `fixed`, `sfx`, `sfy` hold fixed-point sums (`sim::fixed`), turned into their values in
-/// place as they are read.
+/// place as they are read. Grains `lo..hi` only (a time-skewed step corrects a block at a
+/// time).
 #[allow(clippy::too_many_arguments)]
 pub fn verlet_body_correct_monomers_lean(
     g: &mut Grains,
@@ -222,25 +223,39 @@ pub fn verlet_body_correct_monomers_lean(
     m: f64,
     inv: f64,
     fixed: bool,
+    lo: usize,
+    hi: usize,
 ) -> bool {
     let h = 0.5 * dt;
-    let n = g.len();
-    let (sfx, sfy, svx, svy) = (&mut sfx[..n], &mut sfy[..n], &svx[..n], &svy[..n]);
-    let (vx, vy, ax, ay) = (&mut g.vx[..n], &mut g.vy[..n], &mut g.ax[..n], &mut g.ay[..n]);
+    let (sfx, sfy, svx, svy) = (&mut sfx[lo..hi], &mut sfy[lo..hi], &svx[lo..hi], &svy[lo..hi]);
+    let (vx, vy, ax, ay) = (&mut g.vx[lo..hi], &mut g.vy[lo..hi], &mut g.ax[lo..hi], &mut g.ay[lo..hi]);
+    let n = hi - lo;
+    let (sfy, svx, svy, vx, vy, ax, ay) = (&mut sfy[..n], &svx[..n], &svy[..n], &mut vx[..n], &mut vy[..n], &mut ax[..n], &mut ay[..n]);
+    let sfx = &mut sfx[..n];
     let mut bad = false;
-    for k in 0..n {
-        if fixed {
-            sfx[k] = super::fixed::value(sfx[k]);
-            sfy[k] = super::fixed::value(sfy[k]);
-        }
-        let (fxk, fyk) = b.force(sfx[k], sfy[k], m, svx[k], svy[k]);
-        let anx = fxk * inv;
-        vx[k] += (ax[k] + anx) * h;
-        ax[k] = anx;
-        let any = fyk * inv;
-        vy[k] += (ay[k] + any) * h;
-        ay[k] = any;
-        bad |= non_finite(vx[k]) | non_finite(vy[k]);
+    // (Two loops, so that neither tests `fixed` per grain.)
+    macro_rules! body {
+        ($fixed:expr) => {
+            for k in 0..n {
+                if $fixed {
+                    sfx[k] = super::fixed::value(sfx[k]);
+                    sfy[k] = super::fixed::value(sfy[k]);
+                }
+                let (fxk, fyk) = b.force(sfx[k], sfy[k], m, svx[k], svy[k]);
+                let anx = fxk * inv;
+                vx[k] += (ax[k] + anx) * h;
+                ax[k] = anx;
+                let any = fyk * inv;
+                vy[k] += (ay[k] + any) * h;
+                ay[k] = any;
+                bad |= non_finite(vx[k]) | non_finite(vy[k]);
+            }
+        };
+    }
+    if fixed {
+        body!(true);
+    } else {
+        body!(false);
     }
     !bad
 }

@@ -18,6 +18,8 @@ use crate::model::params::{DragFrame, ModelParams, ShearAt, WallModel};
 use crate::scene::{IntegratorKind, Scene};
 use std::time::Instant;
 
+mod skew;
+
 /// Rigid grains: pose, velocity, acceleration and force accumulators, one entry per grain.
 #[derive(Clone, Debug, Default)]
 pub struct Grains {
@@ -205,6 +207,14 @@ pub struct World {
     fixed_overflow: bool,
     /// Tests: rebuild the lists at every step, whatever the rebuild test says.
     pub(crate) rebuild_every_step: bool,
+    /// `run` may take time-skewed windows (`skew`) where the world allows. Default off: the
+    /// same bits as the plain step (tested), but not yet faster on this machine
+    /// (docs/PERFORMANCE.md, eleventh session).
+    pub skew_allowed: bool,
+    /// A time-skewed window's state (scratch between windows).
+    skew: skew::Skew,
+    /// Block lists rebuilt inside time-skewed windows.
+    skew_builds: u64,
     /// Tests: step monomers by the plain path (prediction, then the rebuild test's own pass;
     /// the grains' mirrors stored), to compare with the lean one.
     plain_monomer_step: bool,
@@ -343,6 +353,9 @@ impl World {
             order_free: false,
             fixed_overflow: false,
             rebuild_every_step: false,
+            skew_allowed: false,
+            skew: skew::Skew::default(),
+            skew_builds: 0,
             mirrors_stale: false,
             plain_monomer_step: false,
             ec: scene.run.integrator == IntegratorKind::VerletEc,
@@ -660,8 +673,8 @@ impl World {
             let g = &mut self.grains;
             match lean {
                 Some((m, inv)) => {
-                    let fixed = self.order_free;
-                    integrate::verlet_body_correct_monomers_lean(g, &mut s.fx, &mut s.fy, &s.vx, &s.vy, b, dt, m, inv, fixed)
+                    let (fixed, n) = (self.order_free, g.len());
+                    integrate::verlet_body_correct_monomers_lean(g, &mut s.fx, &mut s.fy, &s.vx, &s.vy, b, dt, m, inv, fixed, 0, n)
                 }
                 None => integrate::verlet_body_correct_monomers(g, &s.fx, &s.fy, b, dt),
             }
@@ -688,14 +701,6 @@ impl World {
         }
         if self.min_base_distance < -self.leak_depth {
             return Err(self.blow_up_leak());
-        }
-        Ok(())
-    }
-
-    /// Advance `n` steps.
-    pub fn run(&mut self, n: u64) -> Result<()> {
-        for _ in 0..n {
-            self.step()?;
         }
         Ok(())
     }

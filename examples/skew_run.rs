@@ -1,0 +1,42 @@
+//! Time `World::run` on wide piles with time-skewed windows on and off (issue 6, item 3):
+//! ns per sub-grain-step, fastest of 3 samples of `steps` steps from the same settled state,
+//! and the windows taken and fallen back.
+//!
+//! ```text
+//! cargo run --release --example skew_run -- [n,n,...] [steps] [settle steps]
+//! ```
+//! (defaults: n = 1000, 10000, 100000; 1024 steps; 2000 steps of settling.)
+
+use grain_ratchet::World;
+use grain_ratchet::perf::wide_scene;
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let ns: Vec<usize> = args.first().map_or(vec![1000, 10000, 100000], |a| a.split(',').map(|v| v.parse().expect("n")).collect());
+    let steps: u64 = args.get(1).map_or(1024, |a| a.parse().expect("steps"));
+    let settle: u64 = args.get(2).map_or(2000, |a| a.parse().expect("settle"));
+    println!("{:>8} {:>12} {:>12} {:>8} {:>8} {:>9} {:>8}", "subs", "plain ns", "skewed ns", "ratio", "windows", "fell back", "same");
+    for n in ns {
+        let mut w = World::new(&wide_scene(n).expect("scene")).expect("world");
+        w.skew_allowed = false;
+        w.run(settle).expect("settle");
+        let time = |on: bool| {
+            let mut best = f64::INFINITY;
+            let mut last = None;
+            for _ in 0..3 {
+                let mut v = w.clone();
+                v.skew_allowed = on;
+                let t = Instant::now();
+                v.run(steps).expect("run");
+                best = best.min(t.elapsed().as_secs_f64() * 1e9 / (steps as f64 * n as f64));
+                last = Some(v);
+            }
+            (best, last.expect("sampled"))
+        };
+        let (plain, p) = if std::env::var_os("SKEW_ONLY").is_some() { (f64::NAN, w.clone()) } else { time(false) };
+        let (skewed, s) = time(true);
+        let (taken, fell) = s.skew_windows();
+        println!("{n:>8} {plain:>12.2} {skewed:>12.2} {:>8.2} {taken:>8} {fell:>9} {:>8}", skewed / plain, p.state_hash() == s.state_hash());
+    }
+}

@@ -1,0 +1,738 @@
+//! Time-skewed steps for large order-free monomer scenes (docs/PERFORMANCE.md, issue 6 item 3).
+//! Off by default (`World::skew_allowed`): the same bits as the plain step, but not yet
+//! faster (`cargo run --release --example skew_run`).
+//!
+//! A wide box's step streams every array from beyond the L2 cache in each of its stages, so
+//! its cost per sub-grain grows with N. Here the sub-grains are cut into blocks of
+//! `MOTION_BLOCK` consecutive indices (narrow strips: large scenes are numbered in x order),
+//! and up to `SKEW_K` steps are taken by a wavefront over the blocks while they stay in
+//! cache: task (b, k) predicts block b to step k, runs the pairs whose higher sub-grain is in
+//! it, and corrects block b − 1, whose pairs are then all done (the schedule of
+//! `examples/skew_bound.rs`, with its seam tile). Each block's pair list, near-base list and
+//! base slots are its own, rebuilt by their own test (no sub-grain of the list's blocks has
+//! moved skin/2 since its build) when the wavefront reaches them, with `sim::strip`.
+//!
+//! The same bits as the plain step: the sums are order-free (`sim::fixed`), the lists hold
+//! every contact whenever they are used, and a window never contains a wrap step, so the
+//! trajectory does not depend on the order or schedule of the work (tested against the plain
+//! step).
+//!
+//! A window starts from the world's global lists (split by block) and ends with them rebuilt
+//! from the blocks'. Pairs two or more blocks apart are in no block's list: a window starts
+//! only if every such pair of blocks is farther apart than the cutoff plus `GUARD`, and every
+//! block must stay within `GUARD`/2 of its x range at the start. A block that strays farther,
+//! or a backstop hit, undoes the window (the state saved at its start comes back) and takes
+//! its steps by the plain step instead. A blow-up is reported at its first step (the state
+//! left is the window's, not that step's).
+
+use super::*;
+use crate::sim::neighbors::MOTION_BLOCK;
+use crate::sim::strip::{StripScratch, block_pairs};
+use std::ops::Range;
+
+/// Steps per wavefront (at most; a wavefront needs 2K + 2 blocks).
+pub(crate) const SKEW_K: usize = 16;
+/// Steps per window (at most; a window also ends before a wrap step).
+pub(crate) const SKEW_WINDOW: u64 = 256;
+/// How much farther apart than the cutoff blocks two or more apart must be at a window's
+/// start (each may then move `GUARD`/2 in x; then its range is widened, as far as it stays
+/// a cutoff clear of theirs).
+const GUARD: f64 = 1.0;
+
+const B: usize = MOTION_BLOCK;
+
+/// One block's pairs (the seam's: of the last block and block 0), as the global list holds
+/// them, and the positions of the sub-grains it covers at its build.
+#[derive(Clone, Debug, Default)]
+struct List {
+    i: Vec<u32>,
+    j: Vec<u32>,
+    shift: Vec<f64>,
+    mem: Vec<Mem>,
+    active: Vec<u64>,
+    xr: Vec<f64>,
+    yr: Vec<f64>,
+}
+
+/// One block's near-base sub-grains and their base slots (last step's, this step's).
+#[derive(Clone, Debug, Default)]
+struct BlockBase {
+    near: Vec<u32>,
+    mem: Vec<BaseSlot>,
+    next: Vec<BaseSlot>,
+    mem_n: Vec<u8>,
+    next_n: Vec<u8>,
+}
+
+/// What one step of a window left to report.
+#[derive(Clone, Copy, Debug)]
+struct Note {
+    min_s: f64,
+    deepest: u32,
+    /// The first grain with a non-finite velocity.
+    bad: Option<usize>,
+    overflow: bool,
+    impulses: bool,
+}
+
+impl Default for Note {
+    fn default() -> Self {
+        Note { min_s: f64::INFINITY, deepest: 0, bad: None, overflow: false, impulses: false }
+    }
+}
+
+/// The world's global lists and base slots while a window runs on the blocks' (put back if
+/// it is undone).
+#[derive(Clone, Debug, Default)]
+struct Global {
+    i: Vec<u32>,
+    j: Vec<u32>,
+    shift: Vec<f64>,
+    mem: Vec<Mem>,
+    active: Vec<u64>,
+    near: Vec<u32>,
+    base_mem: Vec<BaseSlot>,
+    base_next: Vec<BaseSlot>,
+    base_mem_n: Vec<u8>,
+    base_next_n: Vec<u8>,
+}
+
+/// The state of a window.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Skew {
+    nb: usize,
+    n: usize,
+    lists: Vec<List>,
+    base: Vec<BlockBase>,
+    /// The x range each block must stay within, of its sub-grains' images nearest `x0`.
+    allow: Vec<(f64, f64)>,
+    /// Each block's first sub-grain's x at the window's start, in one unwrapped frame, and
+    /// the multiple of Λ that takes it there from the box.
+    x0: Vec<f64>,
+    x0_shift: Vec<f64>,
+    /// The drive at the end of each step of the window.
+    drives: Vec<DriveState>,
+    width: f64,
+    scratch: StripScratch,
+    notes: Vec<Note>,
+    /// A block left its range, or a backstop was hit: the window is undone.
+    undo: bool,
+    /// Block lists rebuilt (a diagnostic).
+    builds: u64,
+    /// Windows taken, and windows that could not start or were undone (diagnostics).
+    pub(crate) windows: u64,
+    pub(crate) fallbacks: u64,
+    global: Global,
+}
+
+/// x at its image nearest `x0` in a box of width `w` (x strays less than Λ/2 from it).
+#[inline(always)]
+fn image(x: f64, x0: f64, w: f64) -> f64 {
+    let d = x - x0;
+    if d > 0.5 * w {
+        x - w
+    } else if d < -0.5 * w {
+        x + w
+    } else {
+        x
+    }
+}
+
+impl Skew {
+    /// Block b's x range, of its sub-grains' images nearest its first one's x at the start.
+    fn range(&self, x: &[f64], b: usize) -> (f64, f64) {
+        let (x0, w) = (self.x0[b], self.width);
+        let xs = &x[self.block(b)];
+        // Usually no sub-grain of the block is across the seam from the others: the range
+        // as it is, moved to the frame (a constant shift, so the same values).
+        let (a, c) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), &v| (a.min(v), c.max(v)));
+        let sh = self.x0_shift[b];
+        if c - a < 0.25 * w && (a + sh - x0).abs() < 0.25 * w {
+            return (a + sh, c + sh);
+        }
+        xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), &v| {
+            let v = image(v, x0, w);
+            (a.min(v), c.max(v))
+        })
+    }
+
+    /// Block b's sub-grains: `B` of them, the last block taking the rest too (so that no
+    /// block is narrow: the guard asks blocks two apart to be apart).
+    fn block(&self, b: usize) -> Range<usize> {
+        b * B..if b + 1 == self.nb { self.n } else { (b + 1) * B }
+    }
+
+    /// The sub-grains list t covers: its block and the one before (the seam's: block 0 and
+    /// the last block).
+    fn covered(&self, t: usize) -> [Range<usize>; 2] {
+        match t {
+            0 => [self.block(0), 0..0],
+            t if t == self.nb => [self.block(0), self.block(self.nb - 1)],
+            t => [self.block(t - 1).start..self.block(t).end, 0..0],
+        }
+    }
+}
+
+impl World {
+    /// Whether `run` may take this world's steps by windows of time-skewed steps: an
+    /// order-free scene under verlet_ec, nothing timed or tracked, enough blocks.
+    fn skew_eligible(&self) -> bool {
+        self.skew_allowed
+            && self.order_free
+            && self.ec
+            && self.lean.is_some()
+            && !self.timing
+            && !self.track_contacts
+            && !self.impulses
+            && self.backstop_hits.is_empty()
+            && self.subs.len() / B >= 2 * SKEW_K + 2
+    }
+
+    /// Advance `n` steps: by windows of time-skewed steps where the world allows them
+    /// (`skew_eligible`), by `step` otherwise. The same bits either way.
+    pub fn run(&mut self, n: u64) -> Result<()> {
+        let end = self.step + n;
+        while self.step < end {
+            if self.skew_eligible() {
+                // The positions of steps step + 1 ..= step + l must not fall on a wrap step.
+                let room = (WRAP_EVERY - (self.step + 1) % WRAP_EVERY) % WRAP_EVERY;
+                let l = (end - self.step).min(room).min(SKEW_WINDOW);
+                if l >= SKEW_K as u64 {
+                    self.skewed_window(l)?;
+                    continue;
+                }
+            }
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Block lists rebuilt by time-skewed windows so far.
+    pub fn skew_builds(&self) -> u64 {
+        self.skew_builds
+    }
+
+    /// Time-skewed windows taken so far, and those that fell back to the plain step.
+    pub fn skew_windows(&self) -> (u64, u64) {
+        (self.skew.windows, self.skew.fallbacks)
+    }
+
+    /// `l` steps (at least `SKEW_K`) by a window of wavefronts, or by the plain step if the
+    /// window cannot start or is undone.
+    fn skewed_window(&mut self, l: u64) -> Result<()> {
+        let saved = (self.grains.clone(), self.subs.clone());
+        let start = self.step;
+        // Lean steps (see `World::grain_mirrors`).
+        self.mirrors_stale = true;
+        let mut sk = std::mem::take(&mut self.skew);
+        if !self.skew_begin(&mut sk, l as usize) {
+            sk.fallbacks += 1;
+            self.skew = sk;
+            for _ in 0..l {
+                self.step()?;
+            }
+            return Ok(());
+        }
+        let mut done = 0;
+        while done < l as usize && !sk.undo {
+            let k = (l as usize - done).min(SKEW_K);
+            self.wavefront(&mut sk, done, k);
+            done += k;
+        }
+        if sk.undo {
+            // Back to the window's start, global lists and all; the plain step instead.
+            (self.grains, self.subs) = saved;
+            self.skew_put_back(&mut sk);
+            self.step = start;
+            sk.builds = 0;
+            sk.fallbacks += 1;
+            self.skew = sk;
+            for _ in 0..l {
+                self.step()?;
+            }
+            return Ok(());
+        }
+        // Blow-ups, at their first step.
+        for (t, note) in sk.notes.iter().enumerate() {
+            let at = start + t as u64 + 1;
+            if note.overflow || note.bad.is_some() || note.min_s < -self.leak_depth {
+                self.step = at;
+                self.min_base_distance = note.min_s;
+                self.deepest_sub = note.deepest;
+                let e = if note.overflow {
+                    self.blow_up_fixed()
+                } else if let Some(g) = note.bad {
+                    Error::BlowUp { step: at, time: self.time(), grain: g, what: "non-finite position or velocity".into() }
+                } else {
+                    self.blow_up_leak()
+                };
+                self.skew = sk;
+                return Err(e);
+            }
+        }
+        self.impulse_steps += sk.notes.iter().filter(|n| n.impulses).count() as u64;
+        let last = *sk.notes.last().expect("a window has steps");
+        self.min_base_distance = last.min_s;
+        self.deepest_sub = last.deepest;
+        self.step = start + l;
+        self.skew_builds += sk.builds;
+        sk.builds = 0;
+        sk.windows += 1;
+        self.skew_end(&mut sk)?;
+        self.skew = sk;
+        Ok(())
+    }
+
+    /// Split the global lists and base slots by block; false (nothing changed) if a listed
+    /// pair is two or more blocks apart or the guard does not hold.
+    fn skew_begin(&mut self, sk: &mut Skew, steps: usize) -> bool {
+        let n = self.subs.len();
+        let nb = n / B;
+        sk.n = n;
+        sk.nb = nb;
+        sk.undo = false;
+        sk.notes.clear();
+        sk.notes.resize(steps, Note::default());
+        // The guard: blocks' x ranges now (each block's images nearest its first sub-grain:
+        // blocks at the seam hold sub-grains wrapped to the other side), and every pair of
+        // blocks two or more apart (across the seam too) farther apart than cutoff + GUARD.
+        let x = &self.subs.x;
+        let width = self.width();
+        sk.width = width;
+        // Each block's first sub-grain's image nearest the block before's (block 0's as it
+        // is): the blocks' ranges then follow one another in one unwrapped frame.
+        sk.x0.clear();
+        sk.x0_shift.clear();
+        let mut prev = x[0];
+        for b in 0..nb {
+            prev = image(x[b * B], prev, width);
+            sk.x0.push(prev);
+            sk.x0_shift.push(prev - x[b * B]);
+        }
+        sk.drives = (0..steps).map(|t| self.drive.at((self.step + t as u64 + 1) as f64 * self.dt)).collect();
+        let ranges: Vec<(f64, f64)> = (0..nb).map(|b| sk.range(x, b)).collect();
+        let d = self.neighbors.cutoff + GUARD;
+        // Running max of hi over blocks ≤ b against lo of block b + 2 onwards (their min).
+        let mut suffix_lo = vec![f64::INFINITY; nb + 1];
+        for b in (0..nb).rev() {
+            suffix_lo[b] = suffix_lo[b + 1].min(ranges[b].0);
+        }
+        let mut max_hi = f64::NEG_INFINITY;
+        for b in 0..nb.saturating_sub(2) {
+            max_hi = max_hi.max(ranges[b].1);
+            if !(max_hi + d <= suffix_lo[b + 2]) {
+                return false;
+            }
+        }
+        // Across the seam: block 0 a period on against every block but the last; every block
+        // but 0 a period on against all.
+        let hi_but_last = ranges[..nb - 1].iter().fold(f64::NEG_INFINITY, |a, r| a.max(r.1));
+        let hi_all = hi_but_last.max(ranges[nb - 1].1);
+        let lo_but_0 = ranges[1..].iter().fold(f64::INFINITY, |a, r| a.min(r.0));
+        if !(hi_but_last + d <= ranges[0].0 + width && hi_all + d <= lo_but_0 + width) {
+            return false;
+        }
+        // The lists by block of the higher sub-grain; the seam's pairs (block 0 with the
+        // last) last.
+        let nl = &self.neighbors;
+        sk.lists.resize_with(nb + 1, List::default);
+        for l in sk.lists.iter_mut() {
+            l.i.clear();
+            l.j.clear();
+            l.shift.clear();
+            l.mem.clear();
+            l.active.clear();
+        }
+        for p in 0..nl.i.len() {
+            let (i, j) = (nl.i[p] as usize, nl.j[p] as usize);
+            let (bi, bj) = ((i / B).min(nb - 1), (j / B).min(nb - 1));
+            let t = if bi == 0 && bj == nb - 1 {
+                nb
+            } else if bj - bi <= 1 {
+                bj
+            } else {
+                return false;
+            };
+            let l = &mut sk.lists[t];
+            l.i.push(i as u32);
+            l.j.push(j as u32);
+            l.shift.push(nl.shift[p]);
+            l.mem.push(self.pair_mem[p]);
+        }
+        for t in 0..=nb {
+            let cov = sk.covered(t);
+            let l = &mut sk.lists[t];
+            l.active = vec![0; bits::words(l.mem.len())];
+            for (p, m) in l.mem.iter().enumerate() {
+                if m.active {
+                    bits::set(&mut l.active, p);
+                }
+            }
+            l.xr.clear();
+            l.yr.clear();
+            for r in cov {
+                l.xr.extend_from_slice(&nl.x_ref[r.clone()]);
+                l.yr.extend_from_slice(&nl.y_ref[r]);
+            }
+        }
+        // Near-base lists and slots by block (the global list is in sub-grain order).
+        sk.base.resize_with(nb, BlockBase::default);
+        let mut q = 0;
+        for b in 0..nb {
+            let end = sk.block(b).end as u32;
+            let q0 = q;
+            while q < self.near_base.len() && self.near_base[q] < end {
+                q += 1;
+            }
+            let bb = &mut sk.base[b];
+            bb.near.clear();
+            bb.near.extend_from_slice(&self.near_base[q0..q]);
+            bb.mem.clear();
+            bb.mem.extend_from_slice(&self.base_mem[q0..q]);
+            bb.mem_n.clear();
+            bb.mem_n.extend_from_slice(&self.base_mem_n[q0..q]);
+            bb.next.clear();
+            bb.next.resize(q - q0, BaseSlot::default());
+            bb.next_n.clear();
+            bb.next_n.resize(q - q0, 0);
+        }
+        sk.allow = ranges.iter().map(|&(lo, hi)| (lo - 0.5 * GUARD, hi + 0.5 * GUARD)).collect();
+        // The global lists and slots set aside (the block kernels are swapped in their place).
+        let g = &mut sk.global;
+        let nl = &mut self.neighbors;
+        g.i = std::mem::take(&mut nl.i);
+        g.j = std::mem::take(&mut nl.j);
+        g.shift = std::mem::take(&mut nl.shift);
+        g.mem = std::mem::take(&mut self.pair_mem);
+        g.active = std::mem::take(&mut self.pair_active);
+        g.near = std::mem::take(&mut self.near_base);
+        g.base_mem = std::mem::take(&mut self.base_mem);
+        g.base_next = std::mem::take(&mut self.base_next);
+        g.base_mem_n = std::mem::take(&mut self.base_mem_n);
+        g.base_next_n = std::mem::take(&mut self.base_next_n);
+        true
+    }
+
+    /// Undo `skew_begin`: the global lists and slots back.
+    fn skew_put_back(&mut self, sk: &mut Skew) {
+        let g = std::mem::take(&mut sk.global);
+        let nl = &mut self.neighbors;
+        (nl.i, nl.j, nl.shift) = (g.i, g.j, g.shift);
+        nl.seal();
+        (self.pair_mem, self.pair_active, self.near_base) = (g.mem, g.active, g.near);
+        (self.base_mem, self.base_next, self.base_mem_n, self.base_next_n) = (g.base_mem, g.base_next, g.base_mem_n, g.base_next_n);
+        self.kicked.clear();
+        self.impulses = false;
+        self.fixed_overflow = false;
+        self.backstop_hits.clear();
+    }
+
+    /// The blocks' lists and slots joined into global ones, then a global rebuild (which
+    /// changes no bits: see the module's doc).
+    fn skew_end(&mut self, sk: &mut Skew) -> Result<()> {
+        let g = std::mem::take(&mut sk.global);
+        let nl = &mut self.neighbors;
+        // (The set-aside vectors' room reused.)
+        (nl.i, nl.j, nl.shift) = (g.i, g.j, g.shift);
+        nl.i.clear();
+        nl.j.clear();
+        nl.shift.clear();
+        (self.pair_mem, self.near_base) = (g.mem, g.near);
+        self.pair_mem.clear();
+        self.near_base.clear();
+        (self.base_mem, self.base_next, self.base_mem_n, self.base_next_n) = (g.base_mem, g.base_next, g.base_mem_n, g.base_next_n);
+        self.base_mem.clear();
+        self.base_mem_n.clear();
+        for l in &sk.lists {
+            nl.i.extend_from_slice(&l.i);
+            nl.j.extend_from_slice(&l.j);
+            nl.shift.extend_from_slice(&l.shift);
+            self.pair_mem.extend_from_slice(&l.mem);
+        }
+        nl.seal();
+        self.pair_active = g.active;
+        self.sync_pair_active();
+        for bb in &sk.base {
+            self.near_base.extend_from_slice(&bb.near);
+            self.base_mem.extend_from_slice(&bb.mem);
+            self.base_mem_n.extend_from_slice(&bb.mem_n);
+        }
+        let nn = self.near_base.len();
+        self.base_next.clear();
+        self.base_next.resize(nn, BaseSlot::default());
+        self.base_next_n.clear();
+        self.base_next_n.resize(nn, 0);
+        self.kicked.clear();
+        self.impulses = false;
+        let wrap = self.wraps_at(self.step);
+        self.rebuild_neighbors(self.drive_now().y, wrap)
+    }
+
+    /// `ks` steps of the window from its step `first` on, by the wavefront (tile A: the blocks
+    /// that need nothing across the seam within these steps), then the seam's tile B step by
+    /// step (the schedule of `examples/skew_bound.rs`). Needs nb ≥ 2 ks + 2.
+    fn wavefront(&mut self, sk: &mut Skew, first: usize, ks: usize) {
+        let nb = sk.nb;
+        let inside = |b: usize, lo: usize, hi: isize| b >= lo && (b as isize) <= hi;
+        for diag in 0..nb + ks - 1 {
+            // Ascending k: task (b + 1, k − 1), on the same diagonal, comes before (b, k).
+            for k in 0..ks {
+                let Some(b) = diag.checked_sub(k) else { break };
+                if b >= nb {
+                    continue;
+                }
+                let top = nb as isize - 1 - k as isize;
+                if inside(b, k, top) {
+                    self.skew_predict(sk, b);
+                }
+                if inside(b, k + 1, top) {
+                    self.skew_pairs(sk, b, first + k);
+                }
+                if b >= 1 && inside(b - 1, k + 1, top - 1) {
+                    self.skew_correct(sk, b - 1, first + k);
+                }
+            }
+        }
+        for k in 0..ks {
+            for b in (0..k).chain(nb - k..nb) {
+                self.skew_predict(sk, b);
+            }
+            for t in (0..=k).chain(nb - k..=nb) {
+                self.skew_pairs(sk, t, first + k);
+            }
+            for b in (0..=k).chain(nb - 1 - k..nb) {
+                self.skew_correct(sk, b, first + k);
+            }
+        }
+    }
+
+    /// Predict block b at its next step, zero its force sums, and keep it within its x range
+    /// (widened if it can be; the window undone if not).
+    fn skew_predict(&mut self, sk: &mut Skew, b: usize) {
+        let r = sk.block(b);
+        integrate::predict_monomers_block(&mut self.grains, &mut self.subs, self.dt, r.start, r.end, true);
+        self.subs.fx[r.clone()].fill(0.0);
+        self.subs.fy[r.clone()].fill(0.0);
+        let (lo, hi) = sk.allow[b];
+        // Usually every sub-grain is inside, in the box's frame (the block's shift off): one
+        // test each, no range.
+        let sh = sk.x0_shift[b];
+        let (l0, h0) = (lo - sh, hi - sh);
+        let inside = self.subs.x[r.clone()].iter().fold(true, |ok, &x| ok & (l0 <= x) & (x <= h0));
+        let (a, c) = if inside { (lo, hi) } else { sk.range(&self.subs.x, b) };
+        if !(lo <= a && c <= hi) {
+            // Widen the block's range if it stays clear of every block two or more away
+            // (theirs are where their sub-grains stay, at whatever step they are); undo the
+            // window otherwise.
+            let grown = (lo.min(a - 0.5 * GUARD), hi.max(c + 0.5 * GUARD));
+            let cut = self.neighbors.cutoff;
+            let nb = sk.nb;
+            let clear = (0..nb).filter(|&o| (o + nb - b) % nb > 1 && (b + nb - o) % nb > 1).all(|o| {
+                let (p, q) = sk.allow[o];
+                [-sk.width, 0.0, sk.width].iter().all(|&sh| (p + sh - grown.1).max(grown.0 - (q + sh)) >= cut)
+            });
+            if clear && grown.0.is_finite() && grown.1.is_finite() {
+                sk.allow[b] = grown;
+            } else {
+                sk.undo = true;
+            }
+        }
+    }
+
+    /// List t's pairs at the window's step `step` (rebuilt first if its test says so).
+    fn skew_pairs(&mut self, sk: &mut Skew, t: usize, step: usize) {
+        let lim = self.neighbors.motion_limit();
+        let cov = sk.covered(t);
+        let (x, y) = (&self.subs.x, &self.subs.y);
+        let l = &sk.lists[t];
+        let mut at = 0;
+        let mut stale = false;
+        for r in cov.iter() {
+            let m = r.len();
+            let (xs, ys, xr, yr) = (&x[r.clone()], &y[r.clone()], &l.xr[at..at + m], &l.yr[at..at + m]);
+            for k in 0..m {
+                let (dx, dy) = (xs[k] - xr[k], ys[k] - yr[k]);
+                stale |= !(dx * dx + dy * dy <= lim);
+            }
+            at += m;
+        }
+        if stale {
+            self.skew_rebuild(sk, t);
+        }
+        let l = &mut sk.lists[t];
+        let nl = &mut self.neighbors;
+        std::mem::swap(&mut nl.i, &mut l.i);
+        std::mem::swap(&mut nl.j, &mut l.j);
+        std::mem::swap(&mut nl.shift, &mut l.shift);
+        nl.seal();
+        std::mem::swap(&mut self.pair_mem, &mut l.mem);
+        std::mem::swap(&mut self.pair_active, &mut l.active);
+        self.fixed_overflow = false;
+        self.pair_forces_ec::<true>();
+        let nl = &mut self.neighbors;
+        std::mem::swap(&mut nl.i, &mut l.i);
+        std::mem::swap(&mut nl.j, &mut l.j);
+        std::mem::swap(&mut nl.shift, &mut l.shift);
+        std::mem::swap(&mut self.pair_mem, &mut l.mem);
+        std::mem::swap(&mut self.pair_active, &mut l.active);
+        let note = &mut sk.notes[step];
+        note.overflow |= self.fixed_overflow;
+        note.impulses |= self.impulses;
+        self.impulses = false;
+        self.kicked.clear();
+    }
+
+    /// Rebuild list t (and, for a block's list, the block's near-base list and slots) from
+    /// the positions now, carrying the memories of its contacts.
+    fn skew_rebuild(&mut self, sk: &mut Skew, t: usize) {
+        let nb = sk.nb;
+        let (own, lower, with_own) = match t {
+            0 => (sk.block(0), vec![], true),
+            t if t == nb => (sk.block(nb - 1), vec![sk.block(0)], false),
+            t => (sk.block(t), vec![sk.block(t - 1)], true),
+        };
+        let cov = sk.covered(t);
+        let old = std::mem::take(&mut sk.lists[t]);
+        let mut l = List::default();
+        let (x, y) = (&self.subs.x, &self.subs.y);
+        block_pairs(x, y, own.clone(), &lower, with_own, self.width(), self.neighbors.cutoff, &mut sk.scratch, &mut l.i, &mut l.j, &mut l.shift);
+        // The old list's contacts by (higher, lower), found by binary search.
+        let mut was: Vec<(u32, u32, usize)> = (0..old.i.len()).filter(|&p| bits::get(&old.active, p)).map(|p| (old.j[p], old.i[p], p)).collect();
+        was.sort_unstable();
+        l.mem = l
+            .i
+            .iter()
+            .zip(&l.j)
+            .map(|(&i, &j)| match was.binary_search_by(|e| (e.0, e.1).cmp(&(j, i))) {
+                Ok(at) => old.mem[was[at].2],
+                Err(_) => Mem::default(),
+            })
+            .collect();
+        l.active = vec![0; bits::words(l.mem.len())];
+        for (p, m) in l.mem.iter().enumerate() {
+            if m.active {
+                bits::set(&mut l.active, p);
+            }
+        }
+        for r in cov {
+            l.xr.extend_from_slice(&x[r.clone()]);
+            l.yr.extend_from_slice(&y[r]);
+        }
+        sk.lists[t] = l;
+        sk.builds += 1;
+        if t == nb {
+            return;
+        }
+        // The block's near-base list, as the global rebuild makes it, its slots carried.
+        let drive_lim = self.drive.amplitude + self.profile.reach(self.model.wall_range, self.model.r_g) + 0.5 * self.neighbors.skin;
+        let bb = &mut sk.base[t];
+        let old_near = std::mem::take(&mut bb.near);
+        let (old_mem, old_n) = (std::mem::take(&mut bb.mem), std::mem::take(&mut bb.mem_n));
+        let mut o = 0;
+        for k in own {
+            if y[k] < drive_lim {
+                while o < old_near.len() && (old_near[o] as usize) < k {
+                    o += 1;
+                }
+                let kept = o < old_near.len() && old_near[o] as usize == k && old_n[o] > 0;
+                bb.near.push(k as u32);
+                bb.mem.push(if kept { old_mem[o] } else { BaseSlot::default() });
+                bb.mem_n.push(if kept { old_n[o] } else { 0 });
+            }
+        }
+        let nn = bb.near.len();
+        bb.next.clear();
+        bb.next.resize(nn, BaseSlot::default());
+        bb.next_n.clear();
+        bb.next_n.resize(nn, 0);
+    }
+
+    /// Base forces, the corrector and the impulses of block b at the window's step t.
+    fn skew_correct(&mut self, sk: &mut Skew, b: usize, t: usize) {
+        let drive = sk.drives[t];
+        let r = sk.block(b);
+        let bb = &mut sk.base[b];
+        std::mem::swap(&mut self.near_base, &mut bb.near);
+        std::mem::swap(&mut self.base_mem, &mut bb.mem);
+        std::mem::swap(&mut self.base_next, &mut bb.next);
+        std::mem::swap(&mut self.base_mem_n, &mut bb.mem_n);
+        std::mem::swap(&mut self.base_next_n, &mut bb.next_n);
+        self.fixed_overflow = false;
+        self.base_forces(drive);
+        std::mem::swap(&mut self.near_base, &mut bb.near);
+        std::mem::swap(&mut self.base_mem, &mut bb.mem);
+        std::mem::swap(&mut self.base_next, &mut bb.next);
+        std::mem::swap(&mut self.base_mem_n, &mut bb.mem_n);
+        std::mem::swap(&mut self.base_next_n, &mut bb.next_n);
+        let note = &mut sk.notes[t];
+        // The smallest distance, at the lowest sub-grain among equals (the plain stage's
+        // first in order).
+        let (s, d) = (self.min_base_distance, self.deepest_sub);
+        if s < note.min_s || (s == note.min_s && d < note.deepest) {
+            note.min_s = s;
+            note.deepest = d;
+        }
+        note.overflow |= self.fixed_overflow;
+        note.impulses |= self.impulses;
+        sk.undo |= !self.backstop_hits.is_empty();
+        self.impulses = false;
+        self.kicked.clear();
+        let body = self.body_terms(drive);
+        let (m, inv) = self.lean.expect("lean");
+        let (g, s) = (&mut self.grains, &mut self.subs);
+        let ok = integrate::verlet_body_correct_monomers_lean(g, &mut s.fx, &mut s.fy, &s.vx, &s.vy, body, self.dt, m, inv, true, r.start, r.end);
+        if !ok && note.bad.is_none() {
+            note.bad = r.clone().find(|&k| !(g.vx[k].is_finite() && g.vy[k].is_finite()));
+        }
+        // The impulses (all of this block's are in: its pairs, the next block's and the
+        // seam's, and its base events), as `apply_impulses` gives them.
+        for k in r {
+            if s.jx[k].to_bits() == 0 && s.jy[k].to_bits() == 0 {
+                continue;
+            }
+            let (jx, jy) = (fixed::value(s.jx[k]), fixed::value(s.jy[k]));
+            s.jx[k] = 0.0;
+            s.jy[k] = 0.0;
+            if jx == 0.0 && jy == 0.0 {
+                continue;
+            }
+            let gi = s.grain[k] as usize;
+            g.vx[gi] += jx * g.inv_mass[gi];
+            g.vy[gi] += jy * g.inv_mass[gi];
+            g.omega[gi] += (s.rx[k] * jy - s.ry[k] * jx) * g.inv_inertia[gi];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `run` by time-skewed windows takes the plain step's steps, to the bit, on a wide pile
+    /// from its drop (grains falling, then bouncing), through wrap steps and windows of every
+    /// length the wrap steps leave.
+    #[test]
+    fn skewed_windows_take_the_plain_steps() {
+        let scene = crate::perf::wide_scene(crate::sim::neighbors::BY_COLUMN_FROM + 1000).unwrap();
+        let plain_default = World::new(&scene).unwrap();
+        assert!(!plain_default.skew_allowed, "skewed windows are on by default");
+        let mut plain = plain_default;
+        let mut skewed = plain.clone();
+        skewed.skew_allowed = true;
+        assert!(skewed.skew_eligible() && !plain.skew_eligible());
+        for round in 1..=6 {
+            plain.run(300).unwrap();
+            skewed.run(300).unwrap();
+            assert_eq!(plain.step, skewed.step);
+            assert_eq!(plain.state_hash(), skewed.state_hash(), "apart after {} steps", 300 * round);
+            let (a, b) = (plain.grain_mirrors(), skewed.grain_mirrors());
+            for (u, v) in a.iter().zip(b.iter()) {
+                assert!(u.iter().zip(v.iter()).all(|(p, q)| p.to_bits() == q.to_bits()), "mirrors apart after {} steps", 300 * round);
+            }
+        }
+        let (taken, fell_back) = skewed.skew_windows();
+        eprintln!("{taken} windows, {fell_back} fell back, {} block builds", skewed.skew_builds());
+        assert!(taken >= 10 && skewed.skew_builds() > 100, "{taken} windows, {} block builds", skewed.skew_builds());
+        assert_eq!(plain.impulse_steps, skewed.impulse_steps);
+    }
+}
