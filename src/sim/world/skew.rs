@@ -114,6 +114,8 @@ pub(crate) struct Skew {
     drives: Vec<DriveState>,
     width: f64,
     scratch: StripScratch,
+    /// Some sub-grain of the block was given an impulse at its current step.
+    kick: Vec<bool>,
     notes: Vec<Note>,
     /// A block left its range, or a backstop was hit: the window is undone.
     undo: bool,
@@ -293,6 +295,8 @@ impl World {
         sk.undo = false;
         sk.notes.clear();
         sk.notes.resize(steps, Note::default());
+        sk.kick.clear();
+        sk.kick.resize(nb, false);
         // The guard: blocks' x ranges now (each block's images nearest its first sub-grain:
         // blocks at the seam hold sub-grains wrapped to the other side), and every pair of
         // blocks two or more apart (across the seam too) farther apart than cutoff + GUARD.
@@ -578,6 +582,9 @@ impl World {
         let note = &mut sk.notes[step];
         note.overflow |= self.fixed_overflow;
         note.impulses |= self.impulses;
+        for &k in &self.kicked {
+            sk.kick[(k as usize / B).min(sk.nb - 1)] = true;
+        }
         self.impulses = false;
         self.kicked.clear();
     }
@@ -675,6 +682,7 @@ impl World {
         note.overflow |= self.fixed_overflow;
         note.impulses |= self.impulses;
         sk.undo |= !self.backstop_hits.is_empty();
+        let kicked = std::mem::take(&mut sk.kick[b]) | !self.kicked.is_empty();
         self.impulses = false;
         self.kicked.clear();
         let body = self.body_terms(drive);
@@ -686,6 +694,9 @@ impl World {
         }
         // The impulses (all of this block's are in: its pairs, the next block's and the
         // seam's, and its base events), as `apply_impulses` gives them.
+        if !kicked {
+            return;
+        }
         for k in r {
             if s.jx[k].to_bits() == 0 && s.jy[k].to_bits() == 0 {
                 continue;
