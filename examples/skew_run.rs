@@ -5,7 +5,9 @@
 //! ```text
 //! cargo run --release --example skew_run -- [n,n,...] [steps] [settle steps]
 //! ```
-//! (defaults: n = 1000, 10000, 100000; 1024 steps; 2000 steps of settling.)
+//! (defaults: n = 1000, 10000, 100000; 1024 steps; 2000 steps of settling.) With the
+//! environment variable `SKEW_ONLY` set, only the skewed samples are run (for a profile).
+//! Wide piles below 4096 sub-grains are not order-free: both columns are the plain step.
 
 use grain_ratchet::World;
 use grain_ratchet::perf::wide_scene;
