@@ -268,6 +268,8 @@ impl World {
                 } else {
                     self.blow_up_leak()
                 };
+                // The lists as the window found them (the positions are the window's).
+                self.skew_put_back(&mut sk);
                 self.skew = sk;
                 return Err(e);
             }
