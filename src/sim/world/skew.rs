@@ -17,8 +17,10 @@
 //! trajectory does not depend on the order or schedule of the work (tested against the plain
 //! step).
 //!
-//! A window starts from the world's global lists (split by block) and ends with them rebuilt
-//! from the blocks'. Pairs two or more blocks apart are in no block's list: a window starts
+//! A window renumbers the sub-grains in x order for its steps (they drift out of their drop
+//! order, and the blocks must be strips) and back at its end; the bits do not depend on the
+//! numbering. It starts from the world's global lists (split by block) and ends with them
+//! rebuilt from the blocks'. Pairs two or more blocks apart are in no block's list: a window starts
 //! only if every such pair of blocks is farther apart than the cutoff plus `GUARD`, and every
 //! block must stay within `GUARD`/2 of its x range at the start. A block that strays farther,
 //! or a backstop hit, undoes the window (the state saved at its start comes back) and takes
@@ -116,6 +118,8 @@ pub(crate) struct Skew {
     scratch: StripScratch,
     /// Some sub-grain of the block was given an impulse at its current step.
     kick: Vec<bool>,
+    /// The window's numbering: its index p is the scene's `order[p]`.
+    order: Vec<u32>,
     notes: Vec<Note>,
     /// A block left its range, or a backstop was hit: the window is undone.
     undo: bool,
@@ -175,7 +179,105 @@ impl Skew {
     }
 }
 
+/// `v` in the order `order` (new index p holds old entry `order[p]`).
+fn gather<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+    if v.len() == order.len() {
+        *v = order.iter().map(|&o| v[o as usize]).collect();
+    }
+}
+
+/// The saved global lists, for a window undone.
+#[derive(Clone, Debug, Default)]
+struct Lists {
+    i: Vec<u32>,
+    j: Vec<u32>,
+    shift: Vec<f64>,
+    mem: Vec<Mem>,
+    active: Vec<u64>,
+    near: Vec<u32>,
+    base_mem: Vec<BaseSlot>,
+    base_mem_n: Vec<u8>,
+    x_ref: Vec<f64>,
+    y_ref: Vec<f64>,
+    floor: Vec<f64>,
+}
+
 impl World {
+    /// Renumber the (monomer) grains and sub-grains so that new index p is old index
+    /// `order[p]`, lists and references with them (a pair whose two indices change order is
+    /// turned round: its shift and the damping part of its memory change sign, which the pair
+    /// arithmetic does exactly, so the same bits follow). `inv` is the inverse of `order`.
+    fn renumber(&mut self, order: &[u32], inv: &[u32]) {
+        let g = &mut self.grains;
+        gather(&mut g.n, order);
+        gather(&mut g.species, order);
+        for v in [&mut g.x, &mut g.y, &mut g.theta, &mut g.vx, &mut g.vy, &mut g.omega, &mut g.pvx, &mut g.pvy, &mut g.pomega] {
+            gather(v, order);
+        }
+        for v in [&mut g.ax, &mut g.ay, &mut g.alpha, &mut g.fx, &mut g.fy, &mut g.torque, &mut g.mass, &mut g.inv_mass] {
+            gather(v, order);
+        }
+        gather(&mut g.inv_inertia, order);
+        gather(&mut g.point_inertia, order);
+        gather(&mut g.image, order);
+        let s = &mut self.subs;
+        for v in [&mut s.x, &mut s.y, &mut s.vx, &mut s.vy, &mut s.fx, &mut s.fy, &mut s.rx, &mut s.ry, &mut s.arm, &mut s.jx, &mut s.jy, &mut s.tq] {
+            gather(v, order);
+        }
+        // Monomers: grain k is sub-grain k, in either numbering.
+        let nl = &mut self.neighbors;
+        for v in [&mut nl.x_ref, &mut nl.y_ref, &mut nl.floor] {
+            gather(v, order);
+        }
+        for p in 0..nl.i.len() {
+            let (a, b) = (inv[nl.i[p] as usize], inv[nl.j[p] as usize]);
+            if a < b {
+                (nl.i[p], nl.j[p]) = (a, b);
+            } else {
+                (nl.i[p], nl.j[p]) = (b, a);
+                nl.shift[p] = -nl.shift[p];
+                let m = &mut self.pair_mem[p];
+                m.damp = (-m.damp.0, -m.damp.1);
+            }
+        }
+        nl.seal();
+        let mut near: Vec<(u32, BaseSlot, u8)> =
+            self.near_base.iter().enumerate().map(|(q, &k)| (inv[k as usize], self.base_mem[q], self.base_mem_n[q])).collect();
+        near.sort_unstable_by_key(|e| e.0);
+        self.near_base = near.iter().map(|e| e.0).collect();
+        self.base_mem = near.iter().map(|e| e.1).collect();
+        self.base_mem_n = near.iter().map(|e| e.2).collect();
+    }
+
+    fn saved_lists(&self) -> Lists {
+        let nl = &self.neighbors;
+        Lists {
+            i: nl.i.clone(),
+            j: nl.j.clone(),
+            shift: nl.shift.clone(),
+            mem: self.pair_mem.clone(),
+            active: self.pair_active.clone(),
+            near: self.near_base.clone(),
+            base_mem: self.base_mem.clone(),
+            base_mem_n: self.base_mem_n.clone(),
+            x_ref: nl.x_ref.clone(),
+            y_ref: nl.y_ref.clone(),
+            floor: nl.floor.clone(),
+        }
+    }
+
+    fn restore_lists(&mut self, l: Lists) {
+        let nl = &mut self.neighbors;
+        (nl.i, nl.j, nl.shift, nl.x_ref, nl.y_ref, nl.floor) = (l.i, l.j, l.shift, l.x_ref, l.y_ref, l.floor);
+        nl.seal();
+        (self.pair_mem, self.pair_active, self.near_base, self.base_mem, self.base_mem_n) = (l.mem, l.active, l.near, l.base_mem, l.base_mem_n);
+        let nn = self.near_base.len();
+        self.base_next.clear();
+        self.base_next.resize(nn, BaseSlot::default());
+        self.base_next_n.clear();
+        self.base_next_n.resize(nn, 0);
+    }
+
     /// Whether `run` may take this world's steps by windows of time-skewed steps: an
     /// order-free scene under verlet_ec, nothing timed or tracked, enough blocks.
     fn skew_eligible(&self) -> bool {
@@ -222,18 +324,40 @@ impl World {
     /// `l` steps (at least `SKEW_K`) by a window of wavefronts, or by the plain step if the
     /// window cannot start or is undone.
     fn skewed_window(&mut self, l: u64) -> Result<()> {
-        let saved = (self.grains.clone(), self.subs.clone());
+        let saved = (self.grains.clone(), self.subs.clone(), self.saved_lists());
         let start = self.step;
         // Lean steps (see `World::grain_mirrors`).
         self.mirrors_stale = true;
+        // Renumbered in x order for the window (sub-grains drift out of their drop order;
+        // the blocks must be strips), and back at its end.
+        let width = self.width();
+        let mut order: Vec<u32> = (0..self.subs.len() as u32).collect();
+        let key = |k: u32| self.subs.x[k as usize].rem_euclid(width);
+        order.sort_by(|&a, &b| key(a).total_cmp(&key(b)).then(a.cmp(&b)));
+        let mut inv = vec![0u32; order.len()];
+        for (p, &o) in order.iter().enumerate() {
+            inv[o as usize] = p as u32;
+        }
+        self.renumber(&order, &inv);
         let mut sk = std::mem::take(&mut self.skew);
+        sk.order.clone_from(&order);
+        let undo = |w: &mut World, sk: Skew, saved: (Grains, Subs, Lists)| -> Result<()> {
+            (w.grains, w.subs) = (saved.0, saved.1);
+            w.restore_lists(saved.2);
+            w.kicked.clear();
+            w.impulses = false;
+            w.fixed_overflow = false;
+            w.backstop_hits.clear();
+            w.step = start;
+            w.skew = sk;
+            for _ in 0..l {
+                w.step()?;
+            }
+            Ok(())
+        };
         if !self.skew_begin(&mut sk, l as usize) {
             sk.fallbacks += 1;
-            self.skew = sk;
-            for _ in 0..l {
-                self.step()?;
-            }
-            return Ok(());
+            return undo(self, sk, saved);
         }
         let mut done = 0;
         while done < l as usize && !sk.undo {
@@ -243,33 +367,30 @@ impl World {
         }
         if sk.undo {
             // Back to the window's start, global lists and all; the plain step instead.
-            (self.grains, self.subs) = saved;
-            self.skew_put_back(&mut sk);
-            self.step = start;
+            sk.global = Global::default();
             sk.builds = 0;
             sk.fallbacks += 1;
-            self.skew = sk;
-            for _ in 0..l {
-                self.step()?;
-            }
-            return Ok(());
+            return undo(self, sk, saved);
         }
         // Blow-ups, at their first step.
         for (t, note) in sk.notes.iter().enumerate() {
             let at = start + t as u64 + 1;
             if note.overflow || note.bad.is_some() || note.min_s < -self.leak_depth {
+                // Back in the scene's numbering, with the lists as the window found them (the
+                // positions are the window's).
+                sk.global = Global::default();
+                self.renumber(&inv, &order);
+                self.restore_lists(saved.2);
                 self.step = at;
                 self.min_base_distance = note.min_s;
-                self.deepest_sub = note.deepest;
+                self.deepest_sub = order[note.deepest as usize];
                 let e = if note.overflow {
                     self.blow_up_fixed()
                 } else if let Some(g) = note.bad {
-                    Error::BlowUp { step: at, time: self.time(), grain: g, what: "non-finite position or velocity".into() }
+                    Error::BlowUp { step: at, time: self.time(), grain: order[g] as usize, what: "non-finite position or velocity".into() }
                 } else {
                     self.blow_up_leak()
                 };
-                // The lists as the window found them (the positions are the window's).
-                self.skew_put_back(&mut sk);
                 self.skew = sk;
                 return Err(e);
             }
@@ -277,14 +398,17 @@ impl World {
         self.impulse_steps += sk.notes.iter().filter(|n| n.impulses).count() as u64;
         let last = *sk.notes.last().expect("a window has steps");
         self.min_base_distance = last.min_s;
-        self.deepest_sub = last.deepest;
+        // (Sub-grain 0 when nothing touched the base, as the plain stage leaves it.)
+        self.deepest_sub = if last.min_s.is_finite() { order[last.deepest as usize] } else { 0 };
         self.step = start + l;
         self.skew_builds += sk.builds;
         sk.builds = 0;
         sk.windows += 1;
-        self.skew_end(&mut sk)?;
+        self.skew_join(&mut sk);
+        self.renumber(&inv, &order);
         self.skew = sk;
-        Ok(())
+        let wrap = self.wraps_at(self.step);
+        self.rebuild_neighbors(self.drive_now().y, wrap)
     }
 
     /// Split the global lists and base slots by block; false (nothing changed) if a listed
@@ -419,23 +543,9 @@ impl World {
         true
     }
 
-    /// Undo `skew_begin`: the global lists and slots back.
-    fn skew_put_back(&mut self, sk: &mut Skew) {
-        let g = std::mem::take(&mut sk.global);
-        let nl = &mut self.neighbors;
-        (nl.i, nl.j, nl.shift) = (g.i, g.j, g.shift);
-        nl.seal();
-        (self.pair_mem, self.pair_active, self.near_base) = (g.mem, g.active, g.near);
-        (self.base_mem, self.base_next, self.base_mem_n, self.base_next_n) = (g.base_mem, g.base_next, g.base_mem_n, g.base_next_n);
-        self.kicked.clear();
-        self.impulses = false;
-        self.fixed_overflow = false;
-        self.backstop_hits.clear();
-    }
-
-    /// The blocks' lists and slots joined into global ones, then a global rebuild (which
-    /// changes no bits: see the module's doc).
-    fn skew_end(&mut self, sk: &mut Skew) -> Result<()> {
+    /// The blocks' lists and slots joined into global ones (then renumbered back and rebuilt,
+    /// which changes no bits: see the module's doc).
+    fn skew_join(&mut self, sk: &mut Skew) {
         let g = std::mem::take(&mut sk.global);
         let nl = &mut self.neighbors;
         // (The set-aside vectors' room reused.)
@@ -470,8 +580,6 @@ impl World {
         self.base_next_n.resize(nn, 0);
         self.kicked.clear();
         self.impulses = false;
-        let wrap = self.wraps_at(self.step);
-        self.rebuild_neighbors(self.drive_now().y, wrap)
     }
 
     /// `ks` steps of the window from its step `first` on, by the wavefront (tile A: the blocks
@@ -677,7 +785,7 @@ impl World {
         // The smallest distance, at the lowest sub-grain among equals (the plain stage's
         // first in order).
         let (s, d) = (self.min_base_distance, self.deepest_sub);
-        if s < note.min_s || (s == note.min_s && d < note.deepest) {
+        if s < note.min_s || (s == note.min_s && sk.order[d as usize] < sk.order[note.deepest as usize]) {
             note.min_s = s;
             note.deepest = d;
         }
@@ -747,5 +855,18 @@ mod tests {
         eprintln!("{taken} windows, {fell_back} fell back, {} block builds", skewed.skew_builds());
         assert!(taken >= 10 && skewed.skew_builds() > 100, "{taken} windows, {} block builds", skewed.skew_builds());
         assert_eq!(plain.impulse_steps, skewed.impulse_steps);
+        // Settled for 100 time units (as the bench's piles are: grains far from their drop
+        // order, which the window's renumbering in x order puts right).
+        let mut plain = World::new(&scene).unwrap();
+        plain.run(20_000).unwrap();
+        let mut skewed = plain.clone();
+        skewed.skew_allowed = true;
+        plain.run(1000).unwrap();
+        skewed.run(1000).unwrap();
+        assert_eq!(plain.state_hash(), skewed.state_hash(), "settled: apart after 1000 steps");
+        assert_eq!((plain.min_base_distance.to_bits(), plain.deepest_sub), (skewed.min_base_distance.to_bits(), skewed.deepest_sub));
+        let (taken, fell_back) = skewed.skew_windows();
+        eprintln!("settled: {taken} windows, {fell_back} fell back");
+        assert!(taken >= 2, "settled: {taken} windows, {fell_back} fell back");
     }
 }
