@@ -484,10 +484,7 @@ impl World {
             if jx == 0.0 && jy == 0.0 {
                 continue;
             }
-            let gi = s.grain[k] as usize;
-            g.vx[gi] += jx * g.inv_mass[gi];
-            g.vy[gi] += jy * g.inv_mass[gi];
-            g.omega[gi] += (s.rx[k] * jy - s.ry[k] * jx) * g.inv_inertia[gi];
+            kick_grain(g, s, k, jx, jy);
         }
         self.clear_impulses();
     }
@@ -1000,15 +997,7 @@ impl World {
             let rx = x[i] - x[j] + shift[p];
             let ry = y[i] - y[j];
             if let Some((fx, fy)) = law.pair_force(rx, ry, vx[i] - vx[j], vy[i] - vy[j]) {
-                if FIXED {
-                    bad |= !(fixed::in_range(fx) & fixed::in_range(fy));
-                    fixed_pair(fxs, fys, i, j, fx, fy);
-                } else {
-                    fxs[i] += fx;
-                    fys[i] += fy;
-                    fxs[j] -= fx;
-                    fys[j] -= fy;
-                }
+                pair_sum::<FIXED>(fxs, fys, i, j, fx, fy, &mut bad);
             }
         }
         self.fixed_overflow |= bad;
@@ -1155,15 +1144,7 @@ impl World {
                 let (nx, ny) = (rx / d, ry / d);
                 let (vx, vy) = (vx[i] - vx[j], vy[i] - vy[j]);
                 let (fx, fy) = law.force_along(nx, ny, d, vx, vy);
-                if FIXED {
-                    bad |= !(fixed::in_range(fx) & fixed::in_range(fy));
-                    fixed_pair(fxs, fys, i, j, fx, fy);
-                } else {
-                    fxs[i] += fx;
-                    fys[i] += fy;
-                    fxs[j] -= fx;
-                    fys[j] -= fy;
-                }
+                pair_sum::<FIXED>(fxs, fys, i, j, fx, fy, &mut bad);
                 let el = law.km * (r - d);
                 let now = Mem { active: true, d, vn: vx * nx + vy * ny, damp: (fx - el * nx, fy - el * ny) };
                 // A contact that began this step: its bit set (a continuing one has it). The
@@ -1186,15 +1167,7 @@ impl World {
                 ce::exit(r, &mem[p], dt)
             };
             if let Some((jx, jy)) = kick {
-                if FIXED {
-                    bad |= !(fixed::in_range(jx) & fixed::in_range(jy));
-                    fixed_pair(jxs, jys, i, j, jx, jy);
-                } else {
-                    jxs[i] += jx;
-                    jys[i] += jy;
-                    jxs[j] -= jx;
-                    jys[j] -= jy;
-                }
+                pair_sum::<FIXED>(jxs, jys, i, j, jx, jy, &mut bad);
                 any = true;
                 kicked.extend([i as u32, j as u32]);
             }
@@ -1631,15 +1604,35 @@ fn base_events(
     any
 }
 
-/// The pair term (`fx`, `fy`) added to sub-grain i's fixed-point sums and taken from j's
-/// (`sim::fixed`; the two integers are exact negatives).
+/// The pair term (`fx`, `fy`) added to sub-grain i's sums and taken from j's: with `FIXED`,
+/// in fixed point (`sim::fixed`; the two integers are exact negatives, and `bad` is set for a
+/// term outside its range), in floating point otherwise.
 #[inline(always)]
-fn fixed_pair(fxs: &mut [f64], fys: &mut [f64], i: usize, j: usize, fx: f64, fy: f64) {
-    let (qx, qy) = (fixed::quantize(fx), fixed::quantize(fy));
-    fixed::add(&mut fxs[i], qx);
-    fixed::add(&mut fys[i], qy);
-    fixed::add(&mut fxs[j], -qx);
-    fixed::add(&mut fys[j], -qy);
+#[allow(clippy::too_many_arguments)]
+fn pair_sum<const FIXED: bool>(xs: &mut [f64], ys: &mut [f64], i: usize, j: usize, fx: f64, fy: f64, bad: &mut bool) {
+    if FIXED {
+        *bad |= !(fixed::in_range(fx) & fixed::in_range(fy));
+        let (qx, qy) = (fixed::quantize(fx), fixed::quantize(fy));
+        fixed::add(&mut xs[i], qx);
+        fixed::add(&mut ys[i], qy);
+        fixed::add(&mut xs[j], -qx);
+        fixed::add(&mut ys[j], -qy);
+    } else {
+        xs[i] += fx;
+        ys[i] += fy;
+        xs[j] -= fx;
+        ys[j] -= fy;
+    }
+}
+
+/// The impulse (`jx`, `jy`) on sub-grain k applied to its grain's velocities (the impulse
+/// stage's arithmetic, here and in a time-skewed window's).
+#[inline(always)]
+fn kick_grain(g: &mut Grains, s: &Subs, k: usize, jx: f64, jy: f64) {
+    let gi = s.grain[k] as usize;
+    g.vx[gi] += jx * g.inv_mass[gi];
+    g.vy[gi] += jy * g.inv_mass[gi];
+    g.omega[gi] += (s.rx[k] * jy - s.ry[k] * jx) * g.inv_inertia[gi];
 }
 
 /// FNV-1a, 64 bit.

@@ -817,10 +817,7 @@ impl World {
             if jx == 0.0 && jy == 0.0 {
                 continue;
             }
-            let gi = s.grain[k] as usize;
-            g.vx[gi] += jx * g.inv_mass[gi];
-            g.vy[gi] += jy * g.inv_mass[gi];
-            g.omega[gi] += (s.rx[k] * jy - s.ry[k] * jx) * g.inv_inertia[gi];
+            kick_grain(g, s, k, jx, jy);
         }
     }
 }
