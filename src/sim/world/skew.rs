@@ -865,5 +865,20 @@ mod tests {
         let (taken, fell_back) = skewed.skew_windows();
         eprintln!("settled: {taken} windows, {fell_back} fell back");
         assert!(taken >= 2, "settled: {taken} windows, {fell_back} fell back");
+        // A grain thrown fast along the pile, high above it: its block strays past what the
+        // guard allows, and its window is undone and taken by the plain step.
+        let g = plain.grains.len() / 2;
+        for w in [&mut plain, &mut skewed] {
+            let x = w.grains.x[g];
+            w.relocate(g, x, 40.0, 0.0);
+            w.set_velocity(g, 40.0, 0.0, 0.0);
+            w.refresh().unwrap();
+        }
+        plain.run(600).unwrap();
+        skewed.run(600).unwrap();
+        assert_eq!(plain.state_hash(), skewed.state_hash(), "thrown: apart after 600 steps");
+        let (taken_after, fell_after) = skewed.skew_windows();
+        eprintln!("thrown: {} windows, {} fell back", taken_after - taken, fell_after - fell_back);
+        assert!(fell_after > fell_back, "thrown: no window undone");
     }
 }
