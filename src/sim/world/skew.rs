@@ -83,22 +83,6 @@ impl Default for Note {
     }
 }
 
-/// The world's global lists and base slots while a window runs on the blocks' (put back if
-/// it is undone).
-#[derive(Clone, Debug, Default)]
-struct Global {
-    i: Vec<u32>,
-    j: Vec<u32>,
-    shift: Vec<f64>,
-    mem: Vec<Mem>,
-    active: Vec<u64>,
-    near: Vec<u32>,
-    base_mem: Vec<BaseSlot>,
-    base_next: Vec<BaseSlot>,
-    base_mem_n: Vec<u8>,
-    base_next_n: Vec<u8>,
-}
-
 /// The state of a window.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Skew {
@@ -128,7 +112,6 @@ pub(crate) struct Skew {
     /// Windows taken, and windows that could not start or were undone (diagnostics).
     pub(crate) windows: u64,
     pub(crate) fallbacks: u64,
-    global: Global,
 }
 
 /// x at its image nearest `x0` in a box of width `w` (x strays less than Λ/2 from it).
@@ -186,27 +169,10 @@ fn gather<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
     }
 }
 
-/// The saved global lists, for a window undone.
-#[derive(Clone, Debug, Default)]
-struct Lists {
-    i: Vec<u32>,
-    j: Vec<u32>,
-    shift: Vec<f64>,
-    mem: Vec<Mem>,
-    active: Vec<u64>,
-    near: Vec<u32>,
-    base_mem: Vec<BaseSlot>,
-    base_mem_n: Vec<u8>,
-    x_ref: Vec<f64>,
-    y_ref: Vec<f64>,
-    floor: Vec<f64>,
-}
-
 impl World {
     /// Renumber the (monomer) grains and sub-grains so that new index p is old index
-    /// `order[p]`, lists and references with them (a pair whose two indices change order is
-    /// turned round: its shift and the damping part of its memory change sign, which the pair
-    /// arithmetic does exactly, so the same bits follow). `inv` is the inverse of `order`.
+    /// `order[p]` (`inv` the inverse of `order`), lists and references with them
+    /// ([`World::renumber_lists`]).
     fn renumber(&mut self, order: &[u32], inv: &[u32]) {
         let g = &mut self.grains;
         gather(&mut g.n, order);
@@ -225,6 +191,14 @@ impl World {
             gather(v, order);
         }
         // Monomers: grain k is sub-grain k, in either numbering.
+        self.renumber_lists(order, inv);
+    }
+
+    /// [`World::renumber`] for the pair and near-base lists and the rebuild test's
+    /// references alone. A pair whose two indices change order is turned round: its shift and
+    /// the damping part of its memory change sign, which the pair arithmetic does exactly, so
+    /// the same bits follow (and renumbering back gives the lists back to the bit).
+    fn renumber_lists(&mut self, order: &[u32], inv: &[u32]) {
         let nl = &mut self.neighbors;
         for v in [&mut nl.x_ref, &mut nl.y_ref, &mut nl.floor] {
             gather(v, order);
@@ -247,35 +221,6 @@ impl World {
         self.near_base = near.iter().map(|e| e.0).collect();
         self.base_mem = near.iter().map(|e| e.1).collect();
         self.base_mem_n = near.iter().map(|e| e.2).collect();
-    }
-
-    fn saved_lists(&self) -> Lists {
-        let nl = &self.neighbors;
-        Lists {
-            i: nl.i.clone(),
-            j: nl.j.clone(),
-            shift: nl.shift.clone(),
-            mem: self.pair_mem.clone(),
-            active: self.pair_active.clone(),
-            near: self.near_base.clone(),
-            base_mem: self.base_mem.clone(),
-            base_mem_n: self.base_mem_n.clone(),
-            x_ref: nl.x_ref.clone(),
-            y_ref: nl.y_ref.clone(),
-            floor: nl.floor.clone(),
-        }
-    }
-
-    fn restore_lists(&mut self, l: Lists) {
-        let nl = &mut self.neighbors;
-        (nl.i, nl.j, nl.shift, nl.x_ref, nl.y_ref, nl.floor) = (l.i, l.j, l.shift, l.x_ref, l.y_ref, l.floor);
-        nl.seal();
-        (self.pair_mem, self.pair_active, self.near_base, self.base_mem, self.base_mem_n) = (l.mem, l.active, l.near, l.base_mem, l.base_mem_n);
-        let nn = self.near_base.len();
-        self.base_next.clear();
-        self.base_next.resize(nn, BaseSlot::default());
-        self.base_next_n.clear();
-        self.base_next_n.resize(nn, 0);
     }
 
     /// Whether `run` may take this world's steps by windows of time-skewed steps: an
@@ -324,7 +269,7 @@ impl World {
     /// `l` steps (at least `SKEW_K`) by a window of wavefronts, or by the plain step if the
     /// window cannot start or is undone.
     fn skewed_window(&mut self, l: u64) -> Result<()> {
-        let saved = (self.grains.clone(), self.subs.clone(), self.saved_lists());
+        let saved = (self.grains.clone(), self.subs.clone());
         let start = self.step;
         // Lean steps (see `World::grain_mirrors`).
         self.mirrors_stale = true;
@@ -341,9 +286,10 @@ impl World {
         self.renumber(&order, &inv);
         let mut sk = std::mem::take(&mut self.skew);
         sk.order.clone_from(&order);
-        let undo = |w: &mut World, sk: Skew, saved: (Grains, Subs, Lists)| -> Result<()> {
-            (w.grains, w.subs) = (saved.0, saved.1);
-            w.restore_lists(saved.2);
+        // Undone: the grains as saved; the lists, which a window only reads, numbered back.
+        let undo = |w: &mut World, sk: Skew, saved: (Grains, Subs)| -> Result<()> {
+            (w.grains, w.subs) = saved;
+            w.renumber_lists(&inv, &order);
             w.kicked.clear();
             w.impulses = false;
             w.fixed_overflow = false;
@@ -367,7 +313,6 @@ impl World {
         }
         if sk.undo {
             // Back to the window's start, global lists and all; the plain step instead.
-            sk.global = Global::default();
             sk.builds = 0;
             sk.fallbacks += 1;
             return undo(self, sk, saved);
@@ -378,9 +323,7 @@ impl World {
             if note.overflow || note.bad.is_some() || note.min_s < -self.leak_depth {
                 // Back in the scene's numbering, with the lists as the window found them (the
                 // positions are the window's).
-                sk.global = Global::default();
                 self.renumber(&inv, &order);
-                self.restore_lists(saved.2);
                 self.step = at;
                 self.min_base_distance = note.min_s;
                 self.deepest_sub = order[note.deepest as usize];
@@ -411,8 +354,9 @@ impl World {
         self.rebuild_neighbors(self.drive_now().y, wrap)
     }
 
-    /// Split the global lists and base slots by block; false (nothing changed) if a listed
-    /// pair is two or more blocks apart or the guard does not hold.
+    /// Split the global lists and base slots by block (the global ones are only read: the
+    /// block kernels swap the blocks' in and out of their places); false if a listed pair is
+    /// two or more blocks apart or the guard does not hold.
     fn skew_begin(&mut self, sk: &mut Skew, steps: usize) -> bool {
         let n = self.subs.len();
         let nb = n / B;
@@ -527,36 +471,18 @@ impl World {
             bb.next_n.resize(q - q0, 0);
         }
         sk.allow = ranges.iter().map(|&(lo, hi)| (lo - 0.5 * GUARD, hi + 0.5 * GUARD)).collect();
-        // The global lists and slots set aside (the block kernels are swapped in their place).
-        let g = &mut sk.global;
-        let nl = &mut self.neighbors;
-        g.i = std::mem::take(&mut nl.i);
-        g.j = std::mem::take(&mut nl.j);
-        g.shift = std::mem::take(&mut nl.shift);
-        g.mem = std::mem::take(&mut self.pair_mem);
-        g.active = std::mem::take(&mut self.pair_active);
-        g.near = std::mem::take(&mut self.near_base);
-        g.base_mem = std::mem::take(&mut self.base_mem);
-        g.base_next = std::mem::take(&mut self.base_next);
-        g.base_mem_n = std::mem::take(&mut self.base_mem_n);
-        g.base_next_n = std::mem::take(&mut self.base_next_n);
         true
     }
 
     /// The blocks' lists and slots joined into global ones (then renumbered back and rebuilt,
     /// which changes no bits: see the module's doc).
     fn skew_join(&mut self, sk: &mut Skew) {
-        let g = std::mem::take(&mut sk.global);
         let nl = &mut self.neighbors;
-        // (The set-aside vectors' room reused.)
-        (nl.i, nl.j, nl.shift) = (g.i, g.j, g.shift);
         nl.i.clear();
         nl.j.clear();
         nl.shift.clear();
-        (self.pair_mem, self.near_base) = (g.mem, g.near);
         self.pair_mem.clear();
         self.near_base.clear();
-        (self.base_mem, self.base_next, self.base_mem_n, self.base_next_n) = (g.base_mem, g.base_next, g.base_mem_n, g.base_next_n);
         self.base_mem.clear();
         self.base_mem_n.clear();
         for l in &sk.lists {
@@ -566,7 +492,6 @@ impl World {
             self.pair_mem.extend_from_slice(&l.mem);
         }
         nl.seal();
-        self.pair_active = g.active;
         self.sync_pair_active();
         for bb in &sk.base {
             self.near_base.extend_from_slice(&bb.near);
