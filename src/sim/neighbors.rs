@@ -472,6 +472,16 @@ impl NeighborList {
         self.bound = top(&self.i).max(top(&self.j));
     }
 
+    /// Set `bound` to `b`, known to exceed every listed index (a time-skewed window's block
+    /// list, whose indices lie below its block's end): no pass over the pairs.
+    pub(crate) fn set_bound(&mut self, b: u32) {
+        debug_assert!({
+            let top = |v: &[u32]| v.iter().copied().max().map_or(0, |k| k + 1);
+            top(&self.i).max(top(&self.j)) <= b
+        });
+        self.bound = b;
+    }
+
     /// The state the rebuild test compares against: positions at the last build, the floors
     /// and the moving frame's height then (see `floor`).
     pub fn reference(&self) -> (&[f64], &[f64], &[f64], f64) {

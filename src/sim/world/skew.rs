@@ -54,6 +54,21 @@ struct List {
     active: Vec<u64>,
     xr: Vec<f64>,
     yr: Vec<f64>,
+    /// (Squared) how far a covered sub-grain may move before the list is rebuilt: half the
+    /// skin it was built with, squared.
+    lim: f64,
+}
+
+impl List {
+    fn clear(&mut self) {
+        self.i.clear();
+        self.j.clear();
+        self.shift.clear();
+        self.mem.clear();
+        self.active.clear();
+        self.xr.clear();
+        self.yr.clear();
+    }
 }
 
 /// One block's near-base sub-grains and their base slots (last step's, this step's).
@@ -100,6 +115,14 @@ pub(crate) struct Skew {
     drives: Vec<DriveState>,
     width: f64,
     scratch: StripScratch,
+    /// A rebuilt list's and block base's storage (the replaced ones', kept for the next
+    /// rebuild: no allocation once they have grown).
+    spare: List,
+    spare_base: BlockBase,
+    /// The old list's contacts by higher sub-grain at a rebuild: the first (`heads`, by
+    /// offset in the block) and the next of the same (`next`, by pair), `u32::MAX` for none.
+    heads: Vec<u32>,
+    next: Vec<u32>,
     /// Some sub-grain of the block was given an impulse at its current step.
     kick: Vec<bool>,
     /// The window's numbering: its index p is the scene's `order[p]`.
@@ -410,12 +433,10 @@ impl World {
         // last) last.
         let nl = &self.neighbors;
         sk.lists.resize_with(nb + 1, List::default);
+        let lim = nl.motion_limit();
         for l in sk.lists.iter_mut() {
-            l.i.clear();
-            l.j.clear();
-            l.shift.clear();
-            l.mem.clear();
-            l.active.clear();
+            l.clear();
+            l.lim = lim;
         }
         for p in 0..nl.i.len() {
             let (i, j) = (nl.i[p] as usize, nl.j[p] as usize);
@@ -436,14 +457,12 @@ impl World {
         for t in 0..=nb {
             let cov = sk.covered(t);
             let l = &mut sk.lists[t];
-            l.active = vec![0; bits::words(l.mem.len())];
+            l.active.resize(bits::words(l.mem.len()), 0);
             for (p, m) in l.mem.iter().enumerate() {
                 if m.active {
                     bits::set(&mut l.active, p);
                 }
             }
-            l.xr.clear();
-            l.yr.clear();
             for r in cov {
                 l.xr.extend_from_slice(&nl.x_ref[r.clone()]);
                 l.yr.extend_from_slice(&nl.y_ref[r]);
@@ -580,10 +599,12 @@ impl World {
 
     /// List t's pairs at the window's step `step` (rebuilt first if its test says so).
     fn skew_pairs(&mut self, sk: &mut Skew, t: usize, step: usize) {
-        let lim = self.neighbors.motion_limit();
         let cov = sk.covered(t);
+        // Every index of the list is below its block's end (the seam's: the last block's).
+        let bound = sk.block(t.min(sk.nb - 1)).end as u32;
         let (x, y) = (&self.subs.x, &self.subs.y);
         let l = &sk.lists[t];
+        let lim = l.lim;
         let mut at = 0;
         let mut stale = false;
         for r in cov.iter() {
@@ -603,7 +624,7 @@ impl World {
         std::mem::swap(&mut nl.i, &mut l.i);
         std::mem::swap(&mut nl.j, &mut l.j);
         std::mem::swap(&mut nl.shift, &mut l.shift);
-        nl.seal();
+        nl.set_bound(bound);
         std::mem::swap(&mut self.pair_mem, &mut l.mem);
         std::mem::swap(&mut self.pair_active, &mut l.active);
         self.fixed_overflow = false;
@@ -629,30 +650,45 @@ impl World {
     fn skew_rebuild(&mut self, sk: &mut Skew, t: usize) {
         let nb = sk.nb;
         let (own, lower, with_own) = match t {
-            0 => (sk.block(0), vec![], true),
-            t if t == nb => (sk.block(nb - 1), vec![sk.block(0)], false),
-            t => (sk.block(t), vec![sk.block(t - 1)], true),
+            0 => (sk.block(0), [0..0], true),
+            t if t == nb => (sk.block(nb - 1), [sk.block(0)], false),
+            t => (sk.block(t), [sk.block(t - 1)], true),
         };
+        let lower = if t == 0 { &lower[..0] } else { &lower[..] };
         let cov = sk.covered(t);
-        let old = std::mem::take(&mut sk.lists[t]);
-        let mut l = List::default();
+        let mut l = std::mem::take(&mut sk.spare);
+        l.clear();
+        l.lim = self.neighbors.motion_limit();
         let (x, y) = (&self.subs.x, &self.subs.y);
-        block_pairs(x, y, own.clone(), &lower, with_own, self.width(), self.neighbors.cutoff, &mut sk.scratch, &mut l.i, &mut l.j, &mut l.shift);
-        // The old list's contacts by (higher, lower), found by binary search.
-        let mut was: Vec<(u32, u32, usize)> = (0..old.i.len()).filter(|&p| bits::get(&old.active, p)).map(|p| (old.j[p], old.i[p], p)).collect();
-        was.sort_unstable();
-        l.mem = l
-            .i
-            .iter()
-            .zip(&l.j)
-            .map(|(&i, &j)| match was.binary_search_by(|e| (e.0, e.1).cmp(&(j, i))) {
-                Ok(at) => old.mem[was[at].2],
-                Err(_) => Mem::default(),
-            })
-            .collect();
-        l.active = vec![0; bits::words(l.mem.len())];
-        for (p, m) in l.mem.iter().enumerate() {
-            if m.active {
+        block_pairs(x, y, own.clone(), lower, with_own, self.width(), self.neighbors.cutoff, &mut sk.scratch, &mut l.i, &mut l.j, &mut l.shift);
+        // The old list's contacts, chained by higher sub-grain (every higher index of a list
+        // lies in its own block); each new pair takes the memory of the same pair there.
+        let old = &sk.lists[t];
+        let (heads, next) = (&mut sk.heads, &mut sk.next);
+        heads.clear();
+        heads.resize(own.len(), u32::MAX);
+        next.clear();
+        next.resize(old.i.len(), u32::MAX);
+        for (w, &word) in old.active.iter().enumerate() {
+            let mut word = word;
+            while word != 0 {
+                let p = w * 64 + word.trailing_zeros() as usize;
+                word &= word - 1;
+                let o = old.j[p] as usize - own.start;
+                next[p] = heads[o];
+                heads[o] = p as u32;
+            }
+        }
+        l.active.resize(bits::words(l.i.len()), 0);
+        for (p, (&i, &j)) in l.i.iter().zip(&l.j).enumerate() {
+            let mut q = heads[j as usize - own.start];
+            while q != u32::MAX && old.i[q as usize] != i {
+                q = next[q as usize];
+            }
+            if q == u32::MAX {
+                l.mem.push(Mem::default());
+            } else {
+                l.mem.push(old.mem[q as usize]);
                 bits::set(&mut l.active, p);
             }
         }
@@ -660,26 +696,28 @@ impl World {
             l.xr.extend_from_slice(&x[r.clone()]);
             l.yr.extend_from_slice(&y[r]);
         }
-        sk.lists[t] = l;
+        sk.spare = std::mem::replace(&mut sk.lists[t], l);
         sk.builds += 1;
         if t == nb {
             return;
         }
         // The block's near-base list, as the global rebuild makes it, its slots carried.
         let drive_lim = self.drive.amplitude + self.profile.reach(self.model.wall_range, self.model.r_g) + 0.5 * self.neighbors.skin;
-        let bb = &mut sk.base[t];
-        let old_near = std::mem::take(&mut bb.near);
-        let (old_mem, old_n) = (std::mem::take(&mut bb.mem), std::mem::take(&mut bb.mem_n));
+        let old = &sk.base[t];
+        let bb = &mut sk.spare_base;
+        bb.near.clear();
+        bb.mem.clear();
+        bb.mem_n.clear();
         let mut o = 0;
         for k in own {
             if y[k] < drive_lim {
-                while o < old_near.len() && (old_near[o] as usize) < k {
+                while o < old.near.len() && (old.near[o] as usize) < k {
                     o += 1;
                 }
-                let kept = o < old_near.len() && old_near[o] as usize == k && old_n[o] > 0;
+                let kept = o < old.near.len() && old.near[o] as usize == k && old.mem_n[o] > 0;
                 bb.near.push(k as u32);
-                bb.mem.push(if kept { old_mem[o] } else { BaseSlot::default() });
-                bb.mem_n.push(if kept { old_n[o] } else { 0 });
+                bb.mem.push(if kept { old.mem[o] } else { BaseSlot::default() });
+                bb.mem_n.push(if kept { old.mem_n[o] } else { 0 });
             }
         }
         let nn = bb.near.len();
@@ -687,6 +725,7 @@ impl World {
         bb.next.resize(nn, BaseSlot::default());
         bb.next_n.clear();
         bb.next_n.resize(nn, 0);
+        std::mem::swap(&mut sk.base[t], &mut sk.spare_base);
     }
 
     /// Base forces, the corrector and the impulses of block b at the window's step t.
