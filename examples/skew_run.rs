@@ -1,11 +1,11 @@
 //! Time `World::run` on wide piles with time-skewed windows on and off (issue 6, item 3):
-//! ns per sub-grain-step, fastest of 3 samples of `steps` steps from the same settled state,
+//! ns per sub-grain-step, fastest of `samples` samples of `steps` steps from the same settled state,
 //! and the windows taken and fallen back.
 //!
 //! ```text
-//! cargo run --release --example skew_run -- [n,n,...] [steps] [settle steps]
+//! cargo run --release --example skew_run -- [n,n,...] [steps] [settle steps] [samples]
 //! ```
-//! (defaults: n = 1000, 10000, 100000; 1024 steps; 2000 steps of settling.) With the
+//! (defaults: n = 1000, 10000, 100000; 1024 steps; 2000 steps of settling; 3 samples.) With the
 //! environment variable `SKEW_ONLY` set, only the skewed samples are run (for a profile).
 //! Wide piles below 4096 sub-grains are not order-free: both columns are the plain step.
 
@@ -18,7 +18,11 @@ fn main() {
     let ns: Vec<usize> = args.first().map_or(vec![1000, 10000, 100000], |a| a.split(',').map(|v| v.parse().expect("n")).collect());
     let steps: u64 = args.get(1).map_or(1024, |a| a.parse().expect("steps"));
     let settle: u64 = args.get(2).map_or(2000, |a| a.parse().expect("settle"));
-    println!("{:>8} {:>12} {:>12} {:>8} {:>8} {:>9} {:>8}", "subs", "plain ns", "skewed ns", "ratio", "windows", "fell back", "same");
+    let samples: usize = args.get(3).map_or(3, |a| a.parse().expect("samples"));
+    println!(
+        "{:>8} {:>12} {:>12} {:>8} {:>8} {:>9} {:>8} {:>10} {:>10}",
+        "subs", "plain ns", "skewed ns", "ratio", "windows", "fell back", "same", "% in waves", "steps/build"
+    );
     for n in ns {
         let mut w = World::new(&wide_scene(n).expect("scene")).expect("world");
         w.skew_allowed = false;
@@ -26,7 +30,7 @@ fn main() {
         let time = |on: bool| {
             let mut best = f64::INFINITY;
             let mut last = None;
-            for _ in 0..3 {
+            for _ in 0..samples {
                 let mut v = w.clone();
                 v.skew_allowed = on;
                 let t = Instant::now();
@@ -39,6 +43,16 @@ fn main() {
         let (plain, p) = if std::env::var_os("SKEW_ONLY").is_some() { (f64::NAN, w.clone()) } else { time(false) };
         let (skewed, s) = time(true);
         let (taken, fell) = s.skew_windows();
-        println!("{n:>8} {plain:>12.2} {skewed:>12.2} {:>8.2} {taken:>8} {fell:>9} {:>8}", skewed / plain, p.state_hash() == s.state_hash());
+        // The last sample's windows: the share of their time in the wavefronts, and block
+        // builds per block-step.
+        let (all, waves) = s.skew_seconds();
+        let per_build = (steps as f64 * (n / 64) as f64) / s.skew_builds() as f64;
+        println!(
+            "{n:>8} {plain:>12.2} {skewed:>12.2} {:>8.2} {taken:>8} {fell:>9} {:>8} {:>10.1} {:>10.2}",
+            skewed / plain,
+            p.state_hash() == s.state_hash(),
+            100.0 * waves / all,
+            per_build
+        );
     }
 }

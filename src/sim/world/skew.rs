@@ -29,6 +29,7 @@
 
 use super::*;
 use crate::sim::neighbors::MOTION_BLOCK;
+use crate::sim::simd::dispatch;
 use crate::sim::strip::{StripScratch, block_pairs};
 use std::ops::Range;
 
@@ -40,6 +41,9 @@ pub(crate) const SKEW_WINDOW: u64 = 256;
 /// start (each may then move `GUARD`/2 in x; then its range is widened, as far as it stays
 /// a cutoff clear of theirs).
 const GUARD: f64 = 1.0;
+/// The skin of the blocks' lists (at least): wider than the default 0.175, as the cost of a
+/// block build outweighs that of the extra pairs it lists; the bits do not depend on it.
+const SKEW_SKIN: f64 = 0.25;
 
 const B: usize = MOTION_BLOCK;
 
@@ -118,6 +122,8 @@ pub(crate) struct Skew {
     /// A rebuilt list's and block base's storage (the replaced ones', kept for the next
     /// rebuild: no allocation once they have grown).
     spare: List,
+    /// The skin of the block lists built in the window.
+    skin: f64,
     spare_base: BlockBase,
     /// The old list's contacts by higher sub-grain at a rebuild: the first (`heads`, by
     /// offset in the block) and the next of the same (`next`, by pair), `u32::MAX` for none.
@@ -135,6 +141,9 @@ pub(crate) struct Skew {
     /// Windows taken, and windows that could not start or were undone (diagnostics).
     pub(crate) windows: u64,
     pub(crate) fallbacks: u64,
+    /// Seconds spent in windows taken, all told and in their wavefronts (diagnostics).
+    window_secs: f64,
+    wavefront_secs: f64,
 }
 
 /// x at its image nearest `x0` in a box of width `w` (x strays less than Λ/2 from it).
@@ -183,6 +192,27 @@ impl Skew {
             t => [self.block(t - 1).start..self.block(t).end, 0..0],
         }
     }
+}
+
+dispatch! {
+/// Whether any sub-grain at (`x`, `y`) is farther than √`lim` from its reference (`xr`,
+/// `yr`), or not finite.
+fn moved(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], lim: f64) -> bool {
+    let n = x.len();
+    let (y, xr, yr) = (&y[..n], &xr[..n], &yr[..n]);
+    let mut out = false;
+    for k in 0..n {
+        let (dx, dy) = (x[k] - xr[k], y[k] - yr[k]);
+        out |= !(dx * dx + dy * dy <= lim);
+    }
+    out
+}
+}
+
+/// `v` made `n` slots long, keeping what storage it has (the caller sets each slot's n).
+fn fit_slots(v: &mut Vec<BaseSlot>, n: usize) {
+    v.truncate(n);
+    v.resize(n, BaseSlot::default());
 }
 
 /// `v` in the order `order` (new index p holds old entry `order[p]`).
@@ -289,9 +319,16 @@ impl World {
         (self.skew.windows, self.skew.fallbacks)
     }
 
+    /// Seconds spent in the windows taken so far, all told and in their wavefronts (the rest
+    /// is their start and end: renumbering, splitting and joining the lists).
+    pub fn skew_seconds(&self) -> (f64, f64) {
+        (self.skew.window_secs, self.skew.wavefront_secs)
+    }
+
     /// `l` steps (at least `SKEW_K`) by a window of wavefronts, or by the plain step if the
     /// window cannot start or is undone.
     fn skewed_window(&mut self, l: u64) -> Result<()> {
+        let began = std::time::Instant::now();
         let saved = (self.grains.clone(), self.subs.clone());
         let start = self.step;
         // Lean steps (see `World::grain_mirrors`).
@@ -328,12 +365,14 @@ impl World {
             sk.fallbacks += 1;
             return undo(self, sk, saved);
         }
+        let waves = std::time::Instant::now();
         let mut done = 0;
         while done < l as usize && !sk.undo {
             let k = (l as usize - done).min(SKEW_K);
             self.wavefront(&mut sk, done, k);
             done += k;
         }
+        let waves = waves.elapsed().as_secs_f64();
         if sk.undo {
             // Back to the window's start, global lists and all; the plain step instead.
             sk.builds = 0;
@@ -372,9 +411,12 @@ impl World {
         sk.windows += 1;
         self.skew_join(&mut sk);
         self.renumber(&inv, &order);
-        self.skew = sk;
         let wrap = self.wraps_at(self.step);
-        self.rebuild_neighbors(self.drive_now().y, wrap)
+        let done = self.rebuild_neighbors(self.drive_now().y, wrap);
+        sk.wavefront_secs += waves;
+        sk.window_secs += began.elapsed().as_secs_f64();
+        self.skew = sk;
+        done
     }
 
     /// Split the global lists and base slots by block (the global ones are only read: the
@@ -385,6 +427,7 @@ impl World {
         let nb = n / B;
         sk.n = n;
         sk.nb = nb;
+        sk.skin = self.neighbors.skin.max(SKEW_SKIN);
         sk.undo = false;
         sk.notes.clear();
         sk.notes.resize(steps, Note::default());
@@ -609,11 +652,7 @@ impl World {
         let mut stale = false;
         for r in cov.iter() {
             let m = r.len();
-            let (xs, ys, xr, yr) = (&x[r.clone()], &y[r.clone()], &l.xr[at..at + m], &l.yr[at..at + m]);
-            for k in 0..m {
-                let (dx, dy) = (xs[k] - xr[k], ys[k] - yr[k]);
-                stale |= !(dx * dx + dy * dy <= lim);
-            }
+            stale |= moved(&x[r.clone()], &y[r.clone()], &l.xr[at..at + m], &l.yr[at..at + m], lim);
             at += m;
         }
         if stale {
@@ -658,9 +697,9 @@ impl World {
         let cov = sk.covered(t);
         let mut l = std::mem::take(&mut sk.spare);
         l.clear();
-        l.lim = self.neighbors.motion_limit();
+        l.lim = 0.25 * sk.skin * sk.skin;
         let (x, y) = (&self.subs.x, &self.subs.y);
-        block_pairs(x, y, own.clone(), lower, with_own, self.width(), self.neighbors.cutoff, &mut sk.scratch, &mut l.i, &mut l.j, &mut l.shift);
+        block_pairs(x, y, own.clone(), lower, with_own, self.width(), self.model.r_g + sk.skin, &mut sk.scratch, &mut l.i, &mut l.j, &mut l.shift);
         // The old list's contacts, chained by higher sub-grain (every higher index of a list
         // lies in its own block); each new pair takes the memory of the same pair there.
         let old = &sk.lists[t];
@@ -702,27 +741,33 @@ impl World {
             return;
         }
         // The block's near-base list, as the global rebuild makes it, its slots carried.
-        let drive_lim = self.drive.amplitude + self.profile.reach(self.model.wall_range, self.model.r_g) + 0.5 * self.neighbors.skin;
+        let drive_lim = self.drive.amplitude + self.profile.reach(self.model.wall_range, self.model.r_g) + 0.5 * sk.skin;
         let old = &sk.base[t];
         let bb = &mut sk.spare_base;
         bb.near.clear();
-        bb.mem.clear();
         bb.mem_n.clear();
-        let mut o = 0;
-        for k in own {
-            if y[k] < drive_lim {
-                while o < old.near.len() && (old.near[o] as usize) < k {
-                    o += 1;
-                }
-                let kept = o < old.near.len() && old.near[o] as usize == k && old.mem_n[o] > 0;
-                bb.near.push(k as u32);
-                bb.mem.push(if kept { old.mem[o] } else { BaseSlot::default() });
-                bb.mem_n.push(if kept { old.mem_n[o] } else { 0 });
-            }
-        }
+        bb.near.extend(own.filter(|&k| y[k] < drive_lim).map(|k| k as u32));
         let nn = bb.near.len();
-        bb.next.clear();
-        bb.next.resize(nn, BaseSlot::default());
+        // The slots' storage is the spare's (another block's old slots): a slot counts only
+        // its first n contacts, so a slot without contacts needs only n = 0 (a 200-byte slot
+        // is not rewritten whole).
+        fit_slots(&mut bb.mem, nn);
+        fit_slots(&mut bb.next, nn);
+        let mut o = 0;
+        for (q, &k) in bb.near.iter().enumerate() {
+            while o < old.near.len() && old.near[o] < k {
+                o += 1;
+            }
+            let kept = o < old.near.len() && old.near[o] == k && old.mem_n[o] > 0;
+            if kept {
+                bb.mem[q] = old.mem[o];
+                bb.mem_n.push(old.mem_n[o]);
+            } else {
+                bb.mem[q].n = 0;
+                bb.mem_n.push(0);
+            }
+            bb.next[q].n = 0;
+        }
         bb.next_n.clear();
         bb.next_n.resize(nn, 0);
         std::mem::swap(&mut sk.base[t], &mut sk.spare_base);
