@@ -300,7 +300,11 @@ impl World {
                 let room = (WRAP_EVERY - (self.step + 1) % WRAP_EVERY) % WRAP_EVERY;
                 let l = (end - self.step).min(room).min(SKEW_WINDOW);
                 if l >= SKEW_K as u64 {
-                    self.skewed_window(l)?;
+                    // A window that ends just before a wrap step leaves the lists joined but not
+                    // rebuilt: that step rebuilds them anyway, before they are used (its own
+                    // prediction's rebuild test is then moot), carrying the joined memories.
+                    let rebuild = self.step + l == end || !self.wraps_at(self.step + l + 1);
+                    self.skewed_window(l, rebuild)?;
                     continue;
                 }
             }
@@ -326,8 +330,9 @@ impl World {
     }
 
     /// `l` steps (at least `SKEW_K`) by a window of wavefronts, or by the plain step if the
-    /// window cannot start or is undone.
-    fn skewed_window(&mut self, l: u64) -> Result<()> {
+    /// window cannot start or is undone. With `rebuild` false the global lists are left as
+    /// the blocks' joined, without references: the next step must be a wrap step.
+    fn skewed_window(&mut self, l: u64, rebuild: bool) -> Result<()> {
         let began = std::time::Instant::now();
         let saved = (self.grains.clone(), self.subs.clone());
         let start = self.step;
@@ -411,8 +416,13 @@ impl World {
         sk.windows += 1;
         self.skew_join(&mut sk);
         self.renumber(&inv, &order);
-        let wrap = self.wraps_at(self.step);
-        let done = self.rebuild_neighbors(self.drive_now().y, wrap);
+        let done = if rebuild {
+            let wrap = self.wraps_at(self.step);
+            self.rebuild_neighbors(self.drive_now().y, wrap)
+        } else {
+            debug_assert!(self.wraps_at(self.step + 1));
+            Ok(())
+        };
         sk.wavefront_secs += waves;
         sk.window_secs += began.elapsed().as_secs_f64();
         self.skew = sk;
