@@ -1,23 +1,25 @@
 //! Bad input through the binary: one error line naming the field and the allowed range,
 //! exit code 2. A run that blows up: exit code 1 and no summary that looks finished.
 
-use std::path::PathBuf;
+mod common;
+
+use common::Scratch;
 use std::process::{Command, Output};
 
 fn ratchet(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ratchet")).args(args).output().expect("binary runs")
 }
 
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ratchet-cli-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn tmpdir(tag: &str) -> Scratch {
+    Scratch::new(&format!("cli-{tag}"))
 }
 
-fn scene_file(tag: &str, body: &str) -> String {
-    let p = tmpdir(tag).join("scene.toml");
+/// The scene file, and its directory (removed when dropped: keep it for the test).
+fn scene_file(tag: &str, body: &str) -> (Scratch, String) {
+    let d = tmpdir(tag);
+    let p = d.join("scene.toml");
     std::fs::write(&p, body).unwrap();
-    p.display().to_string()
+    (d, p.display().to_string())
 }
 
 /// Exit code 2, exactly one line on stderr, containing every `needles`.
@@ -34,13 +36,13 @@ const HEAD: &str = "name = \"t\"\n";
 
 #[test]
 fn zero_count() {
-    let f = scene_file("zero", &format!("{HEAD}species = [{{ n = 1, count = 0 }}]\n"));
+    let (_dir, f) = scene_file("zero", &format!("{HEAD}species = [{{ n = 1, count = 0 }}]\n"));
     assert_bad_input(&ratchet(&["run", "--scene", &f, "--quiet"]), &["species[0].count", "1..="]);
 }
 
 #[test]
 fn negative_count() {
-    let f = scene_file("neg", &format!("{HEAD}species = [{{ n = 1, count = -3 }}]\n"));
+    let (_dir, f) = scene_file("neg", &format!("{HEAD}species = [{{ n = 1, count = -3 }}]\n"));
     assert_bad_input(&ratchet(&["run", "--scene", &f, "--quiet"]), &["line 2", "count = -3", "non-negative integer"]);
 }
 
@@ -52,13 +54,13 @@ fn negative_steps() {
 
 #[test]
 fn sub_grain_count_out_of_range() {
-    let f = scene_file("n9", &format!("{HEAD}species = [{{ n = 9, count = 3 }}]\n"));
+    let (_dir, f) = scene_file("n9", &format!("{HEAD}species = [{{ n = 9, count = 3 }}]\n"));
     assert_bad_input(&ratchet(&["run", "--scene", &f, "--quiet"]), &["species[0].n", "1..=8"]);
 }
 
 #[test]
 fn more_grains_than_the_box_holds() {
-    let f = scene_file("full", &format!("{HEAD}species = [{{ n = 1, count = 5000 }}]\n"));
+    let (_dir, f) = scene_file("full", &format!("{HEAD}species = [{{ n = 1, count = 5000 }}]\n"));
     assert_bad_input(&ratchet(&["run", "--scene", &f, "--quiet"]), &["total sub-grains", "at most"]);
 }
 
@@ -72,9 +74,9 @@ fn dt_beyond_the_stability_limit() {
 fn non_finite_numbers() {
     assert_bad_input(&ratchet(&["run", "--amplitude", "nan", "--quiet"]), &["--amplitude", "finite"]);
     assert_bad_input(&ratchet(&["run", "--dt", "inf", "--quiet"]), &["--dt", "finite"]);
-    let f = scene_file("nan", &format!("{HEAD}species = [{{ n = 1, count = 3 }}]\n[drive]\namplitude = nan\n"));
+    let (_dir, f) = scene_file("nan", &format!("{HEAD}species = [{{ n = 1, count = 3 }}]\n[drive]\namplitude = nan\n"));
     assert_bad_input(&ratchet(&["run", "--scene", &f, "--quiet"]), &["drive.amplitude", "finite"]);
-    let f = scene_file("inf", &format!("{HEAD}species = [{{ n = 1, count = 3 }}]\n[model]\nk = inf\n"));
+    let (_dir, f) = scene_file("inf", &format!("{HEAD}species = [{{ n = 1, count = 3 }}]\n[model]\nk = inf\n"));
     assert_bad_input(&ratchet(&["run", "--scene", &f, "--quiet"]), &["model.k", "finite"]);
 }
 
@@ -91,9 +93,9 @@ fn unknown_scene() {
 
 #[test]
 fn unknown_key() {
-    let f = scene_file("key", &format!("{HEAD}species = [{{ n = 1, count = 3 }}]\n[drive]\namplitud = 0.5\n"));
+    let (_dir, f) = scene_file("key", &format!("{HEAD}species = [{{ n = 1, count = 3 }}]\n[drive]\namplitud = 0.5\n"));
     assert_bad_input(&ratchet(&["run", "--scene", &f, "--quiet"]), &["amplitud", "line 4", "expected one of"]);
-    let f = scene_file("key2", &format!("{HEAD}colour = 3\nspecies = [{{ n = 1, count = 3 }}]\n"));
+    let (_dir, f) = scene_file("key2", &format!("{HEAD}colour = 3\nspecies = [{{ n = 1, count = 3 }}]\n"));
     assert_bad_input(&ratchet(&["run", "--scene", &f, "--quiet"]), &["colour"]);
 }
 
@@ -106,8 +108,8 @@ fn blow_up_exits_1_and_leaves_no_finished_summary() {
     // The paper's soft wall alone, its backstop moved down to the leak depth r_g: at
     // A_d = 3 a centre sinks past r_g into the base (a leak), caught as a blow-up.
     let out = tmpdir("blow");
-    let f = scene_file(
-        "blow",
+    let (_dir, f) = scene_file(
+        "blow-scene",
         &format!("{HEAD}species = [{{ n = 1, count = 200 }}]\n[drive]\namplitude = 3.0\n[model]\nwall_backstop = 0.4\n"),
     );
     std::fs::write(out.join("summary.json"), "{\"status\": \"complete\"}").unwrap();

@@ -4,6 +4,9 @@
 //! stale outputs removed, no partial file under a final name; bad checkpoints and fuzzed
 //! command-line values refused with one clear line (exit 2).
 
+mod common;
+
+use common::Scratch;
 use proptest::prelude::*;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -18,11 +21,8 @@ fn ratchet(args: &[&str]) -> Output {
     bin().args(args).output().expect("binary runs")
 }
 
-fn tmp(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ratchet-rel-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn tmp(tag: &str) -> Scratch {
+    Scratch::new(&format!("rel-{tag}"))
 }
 
 fn s(p: &Path) -> &str {
@@ -276,7 +276,7 @@ proptest! {
         v in value(),
         rrd in any::<bool>(),
     ) {
-        let dir = std::env::temp_dir().join(format!("ratchet-rel-fuzz-{}", std::process::id()));
+        let dir = Scratch::new("rel-fuzz");
         let mut args: Vec<String> = vec!["run".into(), "--quiet".into(), "--out".into(), dir.display().to_string()];
         if opt != "--scene" && opt != "--resume" {
             args.extend(["--scene".into(), "single-monomer".into()]);

@@ -8,6 +8,7 @@
 
 mod common;
 
+use common::Scratch;
 use grain_ratchet::record::rerun::RerunSink;
 use grain_ratchet::record::rrd::{self, Contents};
 use grain_ratchet::record::{RecordOptions, Recorder, Window};
@@ -17,11 +18,6 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ratchet-rrd-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
 
 /// 6 monomers, 3 dimers and 2 trimers on the default ratchet for 30 time units, at
 /// dt = 0.001 (the frame and step counts below are for that dt).
@@ -47,9 +43,10 @@ fn record(scene: &Scene, opts: RecordOptions, file: &Path) -> (Contents, Vec<gra
 
 #[test]
 fn a_recording_holds_every_entity_frame_grain_and_event() {
+    let tmp = Scratch::new("rrd-full");
     let s = mixture();
     let opts = RecordOptions { every: 200, window: None };
-    let (c, events) = record(&s, opts, &tmp("full.rrd"));
+    let (c, events) = record(&s, opts, &tmp.join("full.rrd"));
     let frames: Vec<i64> = opts.frame_steps(s.steps(), s.run.dt).map(|k| k as i64).collect();
     assert_eq!(frames.len(), 151);
 
@@ -131,9 +128,10 @@ fn a_recording_holds_every_entity_frame_grain_and_event() {
 
 #[test]
 fn the_window_and_the_stride_bound_what_is_recorded() {
+    let tmp = Scratch::new("rrd-window");
     let s = mixture();
     let opts = RecordOptions { every: 7, window: Some(Window { t0: 10.0, t1: 14.0 }) };
-    let (c, events) = record(&s, opts, &tmp("window.rrd"));
+    let (c, events) = record(&s, opts, &tmp.join("window.rrd"));
     let frames: Vec<i64> = opts.frame_steps(s.steps(), s.run.dt).map(|k| k as i64).collect();
     assert_eq!(frames.first(), Some(&10_003));
     assert_eq!(frames.last(), Some(&14_000));
@@ -145,9 +143,9 @@ fn the_window_and_the_stride_bound_what_is_recorded() {
     // Block ends at 12 000 only.
     assert_eq!(c.times("/plots/layers/m/dimer", "step"), vec![12_000]);
     // A window's file is smaller than the whole run's at the same stride.
-    let full = tmp("window-full.rrd");
+    let full = tmp.join("window-full.rrd");
     record(&s, RecordOptions { every: 7, window: None }, &full);
-    let (a, b) = (std::fs::metadata(tmp("window.rrd")).unwrap().len(), std::fs::metadata(&full).unwrap().len());
+    let (a, b) = (std::fs::metadata(tmp.join("window.rrd")).unwrap().len(), std::fs::metadata(&full).unwrap().len());
     assert!(a * 3 < b, "window {a} B vs full {b} B");
 }
 
@@ -170,9 +168,10 @@ fn golden_args(rrd: &Path, out: &Path) -> Vec<String> {
 
 #[test]
 fn the_short_mixture_matches_its_golden_recording() {
+    let tmp = Scratch::new("rrd-golden");
     let golden = rrd::read(&golden_dir().join("short-mix.rrd")).expect("tests/golden/short-mix.rrd decodes");
-    let file = tmp("golden-now.rrd");
-    let o = Command::new(env!("CARGO_BIN_EXE_ratchet")).args(golden_args(&file, &tmp("golden-out"))).output().unwrap();
+    let file = tmp.join("golden-now.rrd");
+    let o = Command::new(env!("CARGO_BIN_EXE_ratchet")).args(golden_args(&file, &tmp.join("golden-out"))).output().unwrap();
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let now = rrd::read(&file).unwrap();
     if let Err(e) = rrd::compare(&golden, &now) {
@@ -185,7 +184,7 @@ fn the_short_mixture_matches_its_golden_recording() {
     // The comparison can fail: a recording of another seed does not match.
     let mut other = Scene::load(golden_dir().join("short-mix.toml").to_str().unwrap()).unwrap();
     other.run.seed += 1;
-    let (c, _) = record(&other, RecordOptions { every: 10, window: None }, &tmp("golden-other.rrd"));
+    let (c, _) = record(&other, RecordOptions { every: 10, window: None }, &tmp.join("golden-other.rrd"));
     assert!(rrd::compare(&golden, &c).is_err());
     let by_entity: BTreeMap<String, (usize, usize)> = golden.entities();
     assert_eq!(by_entity["/world/subgrains"].0, 161, "8 time units / 0.05 + 1 frames");

@@ -28,3 +28,34 @@ pub fn free_space(species: &[(usize, usize)]) -> Scene {
 pub fn placed(species: usize, n: usize, x: f64, y: f64, theta: f64) -> Placed {
     Placed { species, n, x, y, theta }
 }
+
+/// A scratch directory under the system's temp dir, named by `tag` and the test process:
+/// removed when the test that made it ends, kept (and named on stderr) when it fails, for a
+/// look at what the run left. (Each test run used to leave about thirty behind.)
+pub struct Scratch(PathBuf);
+
+impl Scratch {
+    pub fn new(tag: &str) -> Self {
+        let d = std::env::temp_dir().join(format!("ratchet-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        Scratch(d)
+    }
+}
+
+impl std::ops::Deref for Scratch {
+    type Target = std::path::Path;
+    fn deref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            eprintln!("kept for inspection: {}", self.0.display());
+        } else {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
