@@ -207,9 +207,9 @@ pub struct World {
     fixed_overflow: bool,
     /// Tests: rebuild the lists at every step, whatever the rebuild test says.
     pub(crate) rebuild_every_step: bool,
-    /// `run` may take time-skewed windows (`skew`) where the world allows. Default off: the
-    /// same bits as the plain step (tested), but not yet faster on this machine
-    /// (docs/PERFORMANCE.md, eleventh session).
+    /// `run` may take time-skewed windows (`skew`) where the world allows: the same bits as
+    /// the plain step (tested). Default on from `skew::SKEW_FROM` sub-grains, where it is the
+    /// faster (docs/PERFORMANCE.md, twelfth session); off below.
     pub skew_allowed: bool,
     /// A time-skewed window's state (scratch between windows).
     skew: skew::Skew,
@@ -391,6 +391,7 @@ impl World {
         }
         w.neighbors.by_column = super::neighbors::is_large(ns);
         w.order_free = w.lean.is_some() && w.neighbors.by_column && !w.contact_point;
+        w.skew_allowed = ns >= skew::SKEW_FROM;
         w.refresh()?;
         Ok(w)
     }

@@ -1,6 +1,7 @@
-//! Time-skewed steps for large order-free monomer scenes (docs/PERFORMANCE.md, issue 6 item 3).
-//! Off by default (`World::skew_allowed`): the same bits as the plain step, but not yet
-//! faster (`cargo run --release --example skew_run`).
+//! Time-skewed steps for large order-free monomer scenes (docs/PERFORMANCE.md, issue 6 item 3):
+//! the same bits as the plain step, and faster where the plain step's state no longer fits in
+//! the L2 cache, so on by default from `SKEW_FROM` sub-grains (`World::skew_allowed`;
+//! `cargo run --release --example skew_run` times both).
 //!
 //! A wide box's step streams every array from beyond the L2 cache in each of its stages, so
 //! its cost per sub-grain grows with N. Here the sub-grains are cut into blocks of
@@ -33,6 +34,11 @@ use crate::sim::simd::dispatch;
 use crate::sim::strip::{StripScratch, block_pairs};
 use std::ops::Range;
 
+/// Sub-grains from which `World::new` allows skewed windows. Measured on this machine
+/// (2 MiB of L2 per core; `skew_run -- 10000,20000,50000 1024 20000`, settled piles): at 10⁴
+/// sub-grains (≈ 2.5 MB of state) the two steps cost about the same, at 2·10⁴ the skewed one
+/// 11% less, at 5·10⁴ 27% less. Below, the plain step's state stays in cache.
+pub(crate) const SKEW_FROM: usize = 16_384;
 /// Steps per wavefront (at most; a wavefront needs 2K + 2 blocks).
 pub(crate) const SKEW_K: usize = 16;
 /// Steps per window (at most; a window also ends before a wrap step).
@@ -852,7 +858,9 @@ mod tests {
     fn skewed_windows_take_the_plain_steps() {
         let scene = crate::perf::wide_scene(crate::sim::neighbors::BY_COLUMN_FROM + 1000).unwrap();
         let plain_default = World::new(&scene).unwrap();
-        assert!(!plain_default.skew_allowed, "skewed windows are on by default");
+        assert!(!plain_default.skew_allowed, "skewed windows are on by default below SKEW_FROM");
+        let large = World::new(&crate::perf::wide_scene(SKEW_FROM).unwrap()).unwrap();
+        assert!(large.skew_allowed && large.skew_eligible(), "skewed windows are off by default from SKEW_FROM");
         let mut plain = plain_default;
         let mut skewed = plain.clone();
         skewed.skew_allowed = true;
