@@ -35,10 +35,11 @@ use crate::sim::strip::{StripScratch, block_pairs};
 use std::ops::Range;
 
 /// Sub-grains from which `World::new` allows skewed windows. Measured on this machine
-/// (2 MiB of L2 per core; `skew_run -- 10000,20000,50000 1024 20000`, settled piles): at 10⁴
-/// sub-grains (≈ 2.5 MB of state) the two steps cost about the same, at 2·10⁴ the skewed one
-/// 11% less, at 5·10⁴ 27% less. Below, the plain step's state stays in cache.
-pub(crate) const SKEW_FROM: usize = 16_384;
+/// (2 MiB of L2 per core; `skew_run -- N 1024 20000`, settled piles, skewed over plain):
+/// 0.97–1.10 at 10⁴ sub-grains (≈ 2.5 MB of state), 0.89–1.06 at 2·10⁴, 0.93 at 3·10⁴,
+/// 0.73–0.89 at 5·10⁴ (docs/PERFORMANCE.md, twelfth session). Below, the plain step's state
+/// stays in cache and the skewed step has nothing to gain.
+pub(crate) const SKEW_FROM: usize = 30_000;
 /// Steps per wavefront (at most; a wavefront needs 2K + 2 blocks).
 pub(crate) const SKEW_K: usize = 16;
 /// Steps per window (at most; a window also ends before a wrap step).
