@@ -909,4 +909,39 @@ mod tests {
         eprintln!("thrown: {} windows, {} fell back", taken_after - taken, fell_after - fell_back);
         assert!(fell_after > fell_back, "thrown: no window undone");
     }
+
+    /// A blow-up inside a window (here a leak, the leak depth raised above the face so that
+    /// the settled pile's deepest base contact counts as one) is reported as the plain step
+    /// reports it: the same step, grain, sub-grain and depth, and the window is not undone.
+    #[test]
+    fn a_blow_up_inside_a_window_is_reported_as_the_plain_step_reports_it() {
+        let scene = crate::perf::wide_scene(crate::sim::neighbors::BY_COLUMN_FROM + 1000).unwrap();
+        let mut settled = World::new(&scene).unwrap();
+        // To a wrap step: the next window spans the 255 steps up to the next one.
+        settled.run(20 * WRAP_EVERY).unwrap();
+        let (first, last) = (settled.step + 1, settled.step + WRAP_EVERY - 1);
+        // The shallowest leak depth whose leak the plain step meets inside that window, not at
+        // its first steps (then the window has run a while when it meets it).
+        let mut found = None;
+        for depth in [-0.30, -0.32, -0.34, -0.36, -0.38, -0.40, -0.42, -0.44, -0.46, -0.48, -0.50] {
+            let mut plain = settled.clone();
+            plain.leak_depth = depth;
+            match plain.run(WRAP_EVERY - 1) {
+                Err(e @ Error::BlowUp { step, .. }) if step >= first + SKEW_K as u64 && step <= last => {
+                    found = Some((depth, e.to_string()));
+                    break;
+                }
+                _ => continue,
+            }
+        }
+        let (depth, plain_error) = found.expect("no leak depth gives a leak inside the window");
+        assert!(plain_error.contains("inside the base"), "{plain_error}");
+        let mut skewed = settled.clone();
+        skewed.skew_allowed = true;
+        skewed.leak_depth = depth;
+        let skewed_error = skewed.run(WRAP_EVERY - 1).expect_err("the skewed window met no leak").to_string();
+        eprintln!("leak depth {depth}: {plain_error}");
+        assert_eq!(skewed_error, plain_error);
+        assert_eq!(skewed.skew_windows().1, 0, "the window was undone: the plain step reported the leak");
+    }
 }
