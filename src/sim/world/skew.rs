@@ -706,11 +706,11 @@ impl World {
     fn skew_rebuild(&mut self, sk: &mut Skew, t: usize) {
         let nb = sk.nb;
         let (own, lower, with_own) = match t {
-            0 => (sk.block(0), [0..0], true),
-            t if t == nb => (sk.block(nb - 1), [sk.block(0)], false),
-            t => (sk.block(t), [sk.block(t - 1)], true),
+            0 => (sk.block(0), None, true),
+            t if t == nb => (sk.block(nb - 1), Some(sk.block(0)), false),
+            t => (sk.block(t), Some(sk.block(t - 1)), true),
         };
-        let lower = if t == 0 { &lower[..0] } else { &lower[..] };
+        let lower = lower.as_slice();
         let cov = sk.covered(t);
         let mut l = std::mem::take(&mut sk.spare);
         l.clear();
