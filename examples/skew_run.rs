@@ -1,6 +1,9 @@
 //! Time `World::run` on wide piles with time-skewed windows on and off (issue 6, item 3):
-//! ns per sub-grain-step, fastest of `samples` samples of `steps` steps from the same settled state,
-//! and the windows taken and fallen back.
+//! ns per sub-grain-step, fastest of `samples` samples of `steps` steps from the same settled
+//! state; the windows taken and fallen back; whether both ways end in the same state hash; and,
+//! for the last skewed sample, the share of its windows' time spent in the wavefronts and the
+//! block-steps per block-list build. Both columns are timed whatever the scene's default
+//! (`World::skew_allowed` is set for each).
 //!
 //! ```text
 //! cargo run --release --example skew_run -- [n,n,...] [steps] [settle steps] [samples]
