@@ -347,10 +347,12 @@ impl World {
         self.mirrors_stale = true;
         // Renumbered in x order for the window (sub-grains drift out of their drop order;
         // the blocks must be strips), and back at its end.
+        // (Each key computed once, not per comparison: a rem_euclid is a libm fmod. Keys and
+        // indices together are distinct, so the unstable sort's order is the only one.)
         let width = self.width();
-        let mut order: Vec<u32> = (0..self.subs.len() as u32).collect();
-        let key = |k: u32| self.subs.x[k as usize].rem_euclid(width);
-        order.sort_by(|&a, &b| key(a).total_cmp(&key(b)).then(a.cmp(&b)));
+        let mut keyed: Vec<(f64, u32)> = self.subs.x.iter().enumerate().map(|(k, &x)| (x.rem_euclid(width), k as u32)).collect();
+        keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let order: Vec<u32> = keyed.iter().map(|e| e.1).collect();
         let mut inv = vec![0u32; order.len()];
         for (p, &o) in order.iter().enumerate() {
             inv[o as usize] = p as u32;
