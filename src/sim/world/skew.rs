@@ -659,6 +659,26 @@ impl World {
         }
     }
 
+    /// Exchange the world's pair list (pairs, shifts, memories, active bits) with block list
+    /// `l`: in before the core's pair stage runs on the block's pairs, back out after it.
+    fn swap_pairs(&mut self, l: &mut List) {
+        let nl = &mut self.neighbors;
+        std::mem::swap(&mut nl.i, &mut l.i);
+        std::mem::swap(&mut nl.j, &mut l.j);
+        std::mem::swap(&mut nl.shift, &mut l.shift);
+        std::mem::swap(&mut self.pair_mem, &mut l.mem);
+        std::mem::swap(&mut self.pair_active, &mut l.active);
+    }
+
+    /// [`World::swap_pairs`] for the near-base list and base slots, around the base stage.
+    fn swap_base(&mut self, bb: &mut BlockBase) {
+        std::mem::swap(&mut self.near_base, &mut bb.near);
+        std::mem::swap(&mut self.base_mem, &mut bb.mem);
+        std::mem::swap(&mut self.base_next, &mut bb.next);
+        std::mem::swap(&mut self.base_mem_n, &mut bb.mem_n);
+        std::mem::swap(&mut self.base_next_n, &mut bb.next_n);
+    }
+
     /// List t's pairs at the window's step `step` (rebuilt first if its test says so).
     fn skew_pairs(&mut self, sk: &mut Skew, t: usize, step: usize) {
         let cov = sk.covered(t);
@@ -678,21 +698,11 @@ impl World {
             self.skew_rebuild(sk, t);
         }
         let l = &mut sk.lists[t];
-        let nl = &mut self.neighbors;
-        std::mem::swap(&mut nl.i, &mut l.i);
-        std::mem::swap(&mut nl.j, &mut l.j);
-        std::mem::swap(&mut nl.shift, &mut l.shift);
-        nl.set_bound(bound);
-        std::mem::swap(&mut self.pair_mem, &mut l.mem);
-        std::mem::swap(&mut self.pair_active, &mut l.active);
+        self.swap_pairs(l);
+        self.neighbors.set_bound(bound);
         self.fixed_overflow = false;
         self.pair_forces_ec::<true>();
-        let nl = &mut self.neighbors;
-        std::mem::swap(&mut nl.i, &mut l.i);
-        std::mem::swap(&mut nl.j, &mut l.j);
-        std::mem::swap(&mut nl.shift, &mut l.shift);
-        std::mem::swap(&mut self.pair_mem, &mut l.mem);
-        std::mem::swap(&mut self.pair_active, &mut l.active);
+        self.swap_pairs(l);
         let note = &mut sk.notes[step];
         note.overflow |= self.fixed_overflow;
         note.impulses |= self.impulses;
@@ -797,18 +807,10 @@ impl World {
         let drive = sk.drives[t];
         let r = sk.block(b);
         let bb = &mut sk.base[b];
-        std::mem::swap(&mut self.near_base, &mut bb.near);
-        std::mem::swap(&mut self.base_mem, &mut bb.mem);
-        std::mem::swap(&mut self.base_next, &mut bb.next);
-        std::mem::swap(&mut self.base_mem_n, &mut bb.mem_n);
-        std::mem::swap(&mut self.base_next_n, &mut bb.next_n);
+        self.swap_base(bb);
         self.fixed_overflow = false;
         self.base_forces(drive);
-        std::mem::swap(&mut self.near_base, &mut bb.near);
-        std::mem::swap(&mut self.base_mem, &mut bb.mem);
-        std::mem::swap(&mut self.base_next, &mut bb.next);
-        std::mem::swap(&mut self.base_mem_n, &mut bb.mem_n);
-        std::mem::swap(&mut self.base_next_n, &mut bb.next_n);
+        self.swap_base(bb);
         let note = &mut sk.notes[t];
         // The smallest distance, at the lowest sub-grain among equals (the plain stage's
         // first in order).
