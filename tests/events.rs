@@ -269,12 +269,12 @@ fn a_failing_sink_is_reported_at_finish_and_fed_no_more() {
 
 #[test]
 fn ratchet_events_prints_the_csv_that_run_writes() {
-    let out = std::env::temp_dir().join(format!("ratchet-events-{}", std::process::id()));
+    let out = common::Scratch::new("events");
     let args = ["--scene", "single-dimer", "--steps", "30000", "--quiet", "--out"];
     let o = Command::new(env!("CARGO_BIN_EXE_ratchet"))
         .arg("events")
         .args(args)
-        .arg(&out)
+        .arg(&*out)
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
@@ -294,14 +294,13 @@ fn ratchet_events_prints_the_csv_that_run_writes() {
     let o = Command::new(env!("CARGO_BIN_EXE_ratchet"))
         .arg("run")
         .args(args)
-        .arg(&out)
+        .arg(&*out)
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(0));
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(!summary.contains("\"events\""));
     assert!(!out.join("events.csv").exists());
-    std::fs::remove_dir_all(&out).ok();
 }
 
 #[test]
