@@ -177,52 +177,84 @@ fn sample(w: &World, steps: u64, kinds: &[ObserverKind], timing: bool) -> Result
     Ok((w, total, observe))
 }
 
-/// Time `repeats` samples of `steps` steps from the settled world `w` (each from the same
-/// state), alternating a sample with the stage timer off (the steps-per-second figure) and one
-/// with it on (the stage times, which the timer itself inflates a little).
-pub fn measure(w: &World, steps: u64, repeats: usize, kinds: &[ObserverKind]) -> Result<Measurement> {
-    let repeats = repeats.max(1);
-    let steps = steps.max(1);
-    let mut samples = Vec::with_capacity(repeats);
-    let mut stages = StageTimes::default();
-    let mut observe = 0.0;
-    let mut builds = 0;
-    for _ in 0..repeats {
-        let (_, t, _) = sample(w, steps, kinds, false)?;
-        samples.push(t / steps as f64);
-        let (after, _, o) = sample(w, steps, kinds, true)?;
+/// Samples of one settled scene, taken one at a time ([`Sampler::take`]) so that several
+/// scenes' samples can be interleaved (`ratchet bench --interleave`), then summed up
+/// ([`Sampler::finish`]).
+pub struct Sampler {
+    w: World,
+    steps: u64,
+    kinds: Vec<ObserverKind>,
+    samples: Vec<f64>,
+    stages: StageTimes,
+    observe: f64,
+    builds: u64,
+}
+
+impl Sampler {
+    /// Samples of `steps` steps (at least 1) from the settled world `w`, with `kinds`.
+    pub fn new(w: World, steps: u64, kinds: &[ObserverKind]) -> Self {
+        Sampler { w, steps: steps.max(1), kinds: kinds.to_vec(), samples: Vec::new(), stages: StageTimes::default(), observe: 0.0, builds: 0 }
+    }
+
+    /// One sample with the stage timer off (the steps-per-second figure), then one with it
+    /// on (the stage times, which the timer itself inflates a little); each from the same
+    /// settled state.
+    pub fn take(&mut self) -> Result<()> {
+        let (w, steps) = (&self.w, self.steps);
+        let (_, t, _) = sample(w, steps, &self.kinds, false)?;
+        self.samples.push(t / steps as f64);
+        let (after, _, o) = sample(w, steps, &self.kinds, true)?;
         let s = after.times;
+        let st = &mut self.stages;
         for (a, b) in [
-            (&mut stages.predict, s.predict),
-            (&mut stages.subgrains, s.subgrains),
-            (&mut stages.neighbours, s.neighbours),
-            (&mut stages.pairs, s.pairs),
-            (&mut stages.base, s.base),
-            (&mut stages.body, s.body),
-            (&mut stages.correct, s.correct),
+            (&mut st.predict, s.predict),
+            (&mut st.subgrains, s.subgrains),
+            (&mut st.neighbours, s.neighbours),
+            (&mut st.pairs, s.pairs),
+            (&mut st.base, s.base),
+            (&mut st.body, s.body),
+            (&mut st.correct, s.correct),
         ] {
             *a += b;
         }
-        observe += o;
-        builds += after.neighbors.builds - w.neighbors.builds;
+        self.observe += o;
+        self.builds += after.neighbors.builds - w.neighbors.builds;
+        Ok(())
     }
-    let per = (repeats as u64 * steps) as f64;
-    let named = stages.named().map(|(k, v)| (k, v as f64 / per));
-    Ok(Measurement {
-        scene: w.scene.name.clone(),
-        grains: w.grains.len(),
-        subs: w.subs.len(),
-        dt: w.dt,
-        steps,
-        repeats,
-        samples,
-        stages: named,
-        observe: observe * 1e9 / per,
-        steps_per_build: if builds > 0 { per / builds as f64 } else { f64::INFINITY },
-        pairs: w.neighbors.len(),
-        near_base: w.near_base_count(),
-        rotating: w.is_rotating(),
-    })
+
+    /// The samples taken so far (at least one) summed up.
+    pub fn finish(&self) -> Measurement {
+        let w = &self.w;
+        let repeats = self.samples.len();
+        assert!(repeats > 0, "a measurement needs a sample");
+        let per = (repeats as u64 * self.steps) as f64;
+        let named = self.stages.named().map(|(k, v)| (k, v as f64 / per));
+        Measurement {
+            scene: w.scene.name.clone(),
+            grains: w.grains.len(),
+            subs: w.subs.len(),
+            dt: w.dt,
+            steps: self.steps,
+            repeats,
+            samples: self.samples.clone(),
+            stages: named,
+            observe: self.observe * 1e9 / per,
+            steps_per_build: if self.builds > 0 { per / self.builds as f64 } else { f64::INFINITY },
+            pairs: w.neighbors.len(),
+            near_base: w.near_base_count(),
+            rotating: w.is_rotating(),
+        }
+    }
+}
+
+/// Time `repeats` samples of `steps` steps from the settled world `w` ([`Sampler::take`]:
+/// each from the same state, a sample with the stage timer off and one with it on).
+pub fn measure(w: &World, steps: u64, repeats: usize, kinds: &[ObserverKind]) -> Result<Measurement> {
+    let mut s = Sampler::new(w.clone(), steps, kinds);
+    for _ in 0..repeats.max(1) {
+        s.take()?;
+    }
+    Ok(s.finish())
 }
 
 /// CSV header and rows of [`Measurement`]s.

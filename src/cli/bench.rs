@@ -39,6 +39,12 @@ pub struct BenchArgs {
     /// `observe` column. Default none: the bare step.
     #[arg(long, value_delimiter = ',', value_parser = ObserverKind::parse)]
     pub observers: Vec<ObserverKind>,
+    /// Take the samples round-robin across the scenes (every scene settled first, the table
+    /// printed at the end), so that on a machine whose speed drifts every scene's fastest
+    /// sample comes from the same spells: the way to compare scenes, e.g. ns per
+    /// sub-grain-step against N.
+    #[arg(long)]
+    pub interleave: bool,
     /// Write the table as CSV to this file.
     #[arg(long)]
     pub csv: Option<PathBuf>,
@@ -58,6 +64,7 @@ pub fn execute(a: BenchArgs) -> Result<()> {
         "scene", "subs", "steps/s", "ns/sub", "predict", "subgr", "neigh", "pairs", "base", "body", "correct", "observe", "build", "pairs", "near", "rot"
     );
     let mut all: Vec<Measurement> = Vec::new();
+    let mut samplers = Vec::new();
     for name in &names {
         let mut s = perf::bench_scene(name)?;
         for (p, v) in &a.set {
@@ -74,36 +81,64 @@ pub fn execute(a: BenchArgs) -> Result<()> {
             (None, None) => ((4e7 / subs as f64).round() as u64).max(200),
         };
         let w = perf::settled(&s, a.settle, steps)?;
-        let m = perf::measure(&w, steps, a.repeats as usize, &a.observers)?;
-        let st = |k: usize| m.stages[k].1 / 1e3;
-        println!(
-            "{:<20} {:>7} {:>10.0} {:>9.2} | µs/step: {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} | {:>6.1} {:>7} {:>7} {:>3}",
-            m.scene,
-            m.subs,
-            m.steps_per_s(),
-            m.ns_per_sub_step(),
-            st(0),
-            st(1),
-            st(2),
-            st(3),
-            st(4),
-            st(5),
-            st(6),
-            m.observe / 1e3,
-            m.steps_per_build,
-            m.pairs,
-            m.near_base,
-            if m.rotating { "yes" } else { "no" }
-        );
+        let mut sampler = perf::Sampler::new(w, steps, &a.observers);
+        if a.interleave {
+            eprintln!("settled {name}");
+            samplers.push(sampler);
+            continue;
+        }
+        for _ in 0..a.repeats {
+            sampler.take()?;
+        }
+        let m = sampler.finish();
+        print_row(&m);
         all.push(m);
     }
+    if a.interleave {
+        for round in 0..a.repeats {
+            for s in samplers.iter_mut() {
+                s.take()?;
+            }
+            eprintln!("round {} of {} taken", round + 1, a.repeats);
+        }
+        for s in &samplers {
+            let m = s.finish();
+            print_row(&m);
+            all.push(m);
+        }
+    }
     println!(
-        "steps/s and ns/sub: fastest of {} samples, stage timer off; µs per stage: stage timer on (it adds ~0.03 µs per stage; monomer-only Verlet scenes do the body stage in the corrector's pass, timed as correct, and the rebuild test's pass in the prediction's, timed as predict; monomer piles of 30 000 sub-grains or more take time-skewed windows with the timer off, the plain step with it on, which the stage columns show); build: steps per neighbour-list build; pairs: listed pairs; near: sub-grains tested against the base; rot: any rotational degree of freedom",
-        a.repeats
+        "steps/s and ns/sub: fastest of {} samples{}, stage timer off; µs per stage: stage timer on (it adds ~0.03 µs per stage; monomer-only Verlet scenes do the body stage in the corrector's pass, timed as correct, and the rebuild test's pass in the prediction's, timed as predict; monomer piles of 30 000 sub-grains or more take time-skewed windows with the timer off, the plain step with it on, which the stage columns show); build: steps per neighbour-list build; pairs: listed pairs; near: sub-grains tested against the base; rot: any rotational degree of freedom",
+        a.repeats,
+        if a.interleave { " (taken round-robin across the scenes)" } else { "" }
     );
     if let Some(path) = &a.csv {
         write_atomic(path, &perf::csv(&all))?;
         println!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// One scene's line of the table.
+fn print_row(m: &Measurement) {
+    let st = |k: usize| m.stages[k].1 / 1e3;
+    println!(
+        "{:<20} {:>7} {:>10.0} {:>9.2} | µs/step: {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} | {:>6.1} {:>7} {:>7} {:>3}",
+        m.scene,
+        m.subs,
+        m.steps_per_s(),
+        m.ns_per_sub_step(),
+        st(0),
+        st(1),
+        st(2),
+        st(3),
+        st(4),
+        st(5),
+        st(6),
+        m.observe / 1e3,
+        m.steps_per_build,
+        m.pairs,
+        m.near_base,
+        if m.rotating { "yes" } else { "no" }
+    );
 }
