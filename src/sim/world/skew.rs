@@ -34,11 +34,14 @@ use crate::sim::simd::dispatch;
 use crate::sim::strip::{StripScratch, block_pairs};
 use std::ops::Range;
 
-/// Sub-grains from which `World::new` allows skewed windows. Measured on this machine
-/// (2 MiB of L2 per core; `skew_run -- N 1024 20000`, settled piles, skewed over plain):
-/// 0.97–1.10 at 10⁴ sub-grains (≈ 2.5 MB of state), 0.89–1.06 at 2·10⁴, 0.93 at 3·10⁴,
-/// 0.73–0.89 at 5·10⁴ (docs/PERFORMANCE.md, twelfth session). Below, the plain step's state
-/// stays in cache and the skewed step has nothing to gain.
+/// Sub-grains from which `World::new` allows skewed windows. Measured on the twelfth
+/// session's machine (a Xeon VM, 2 MiB of L2 per core; `skew_run -- N 1024 20000`, settled
+/// piles, skewed over plain): 0.97–1.10 at 10⁴ sub-grains (≈ 2.5 MB of state), 0.89–1.06 at
+/// 2·10⁴, 0.93 at 3·10⁴, 0.73–0.89 at 5·10⁴ (docs/PERFORMANCE.md, twelfth session). Below, the
+/// plain step's state stays in cache and the skewed step has nothing to gain. On the
+/// thirteenth session's machine (a Zen 3 VM, 512 KiB of L2 per core, 32 MiB of L3;
+/// `skew_run -- 5000,10000,20000,100000 1024 20000 5`, one run): 1.17, 1.25, 1.12 and 0.86,
+/// so the threshold stands.
 pub(crate) const SKEW_FROM: usize = 30_000;
 /// Steps per wavefront (at most; a wavefront needs 2K + 2 blocks).
 pub(crate) const SKEW_K: usize = 16;
