@@ -3,14 +3,17 @@
 //! state; the windows taken and fallen back; whether both ways end in the same state hash; and,
 //! for the last skewed sample, the share of its windows' time spent in the wavefronts and the
 //! block-steps per block-list build. Both columns are timed whatever the scene's default
-//! (`World::skew_allowed` is set for each).
+//! (`World::skew_allowed` is set for each). The samples of the plain and the skewed runs
+//! alternate (one of each in turn), so that a machine whose speed drifts falls on both alike.
 //!
 //! ```text
 //! cargo run --release --example skew_run -- [n,n,...] [steps] [settle steps] [samples]
 //! ```
 //! (defaults: n = 1000, 10000, 100000; 1024 steps; 2000 steps of settling; 3 samples.) With the
-//! environment variable `SKEW_ONLY` set, only the skewed samples are run (for a profile).
-//! Wide piles below 4096 sub-grains are not order-free: both columns are the plain step.
+//! environment variable `SKEW_ONLY` set, only the skewed samples are run (for a profile). With
+//! `SKEW_KS=8,16` (say), one skewed row per number of steps per wavefront (`World::skew_k`),
+//! their samples alternated with each other's and the plain ones. Wide piles below 4096
+//! sub-grains are not order-free: both columns are the plain step.
 
 use grain_ratchet::World;
 use grain_ratchet::perf::wide_scene;
@@ -22,40 +25,54 @@ fn main() {
     let steps: u64 = args.get(1).map_or(1024, |a| a.parse().expect("steps"));
     let settle: u64 = args.get(2).map_or(2000, |a| a.parse().expect("settle"));
     let samples: usize = args.get(3).map_or(3, |a| a.parse().expect("samples"));
+    let ks: Option<Vec<usize>> = std::env::var("SKEW_KS")
+        .ok()
+        .map(|v| v.split(',').map(|k| k.trim().parse().ok().filter(|&k: &usize| k >= 1).expect("SKEW_KS: counts ≥ 1, comma-separated")).collect());
+    let skew_only = std::env::var_os("SKEW_ONLY").is_some();
     println!(
-        "{:>8} {:>12} {:>12} {:>8} {:>8} {:>9} {:>8} {:>10} {:>10}",
-        "subs", "plain ns", "skewed ns", "ratio", "windows", "fell back", "same", "% in waves", "steps/build"
+        "{:>8} {:>4} {:>12} {:>12} {:>8} {:>8} {:>9} {:>8} {:>10} {:>10}",
+        "subs", "K", "plain ns", "skewed ns", "ratio", "windows", "fell back", "same", "% in waves", "steps/build"
     );
     for n in ns {
         let mut w = World::new(&wide_scene(n).expect("scene")).expect("world");
         w.skew_allowed = false;
         w.run(settle).expect("settle");
-        let time = |on: bool| {
-            let mut best = f64::INFINITY;
-            let mut last = None;
-            for _ in 0..samples {
+        // The configurations: None the plain step, Some(k) skewed windows of k steps per
+        // wavefront.
+        let mut configs: Vec<Option<usize>> = if skew_only { vec![] } else { vec![None] };
+        configs.extend(ks.clone().unwrap_or_else(|| vec![w.skew_k]).into_iter().map(Some));
+        let mut best = vec![f64::INFINITY; configs.len()];
+        let mut last: Vec<Option<World>> = vec![None; configs.len()];
+        for _ in 0..samples {
+            for (c, cfg) in configs.iter().enumerate() {
                 let mut v = w.clone();
-                v.skew_allowed = on;
+                v.skew_allowed = cfg.is_some();
+                if let Some(k) = *cfg {
+                    v.skew_k = k;
+                }
                 let t = Instant::now();
                 v.run(steps).expect("run");
-                best = best.min(t.elapsed().as_secs_f64() * 1e9 / (steps as f64 * n as f64));
-                last = Some(v);
+                best[c] = best[c].min(t.elapsed().as_secs_f64() * 1e9 / (steps as f64 * n as f64));
+                last[c] = Some(v);
             }
-            (best, last.expect("sampled"))
-        };
-        let (plain, p) = if std::env::var_os("SKEW_ONLY").is_some() { (f64::NAN, w.clone()) } else { time(false) };
-        let (skewed, s) = time(true);
-        let (taken, fell) = s.skew_windows();
-        // The last sample's windows: the share of their time in the wavefronts, and block
-        // builds per block-step.
-        let (all, waves) = s.skew_seconds();
-        let per_build = (steps as f64 * (n / 64) as f64) / s.skew_builds() as f64;
-        println!(
-            "{n:>8} {plain:>12.2} {skewed:>12.2} {:>8.2} {taken:>8} {fell:>9} {:>8} {:>10.1} {:>10.2}",
-            skewed / plain,
-            p.state_hash() == s.state_hash(),
-            100.0 * waves / all,
-            per_build
-        );
+        }
+        let (plain, p) = if skew_only { (f64::NAN, None) } else { (best[0], last[0].take()) };
+        for (c, cfg) in configs.iter().enumerate() {
+            let Some(k) = *cfg else { continue };
+            let s = last[c].as_ref().expect("sampled");
+            let (taken, fell) = s.skew_windows();
+            // The last sample's windows: the share of their time in the wavefronts, and block
+            // builds per block-step.
+            let (all, waves) = s.skew_seconds();
+            let per_build = (steps as f64 * (n / 64) as f64) / s.skew_builds() as f64;
+            let same = p.as_ref().map_or("-".to_string(), |p| (p.state_hash() == s.state_hash()).to_string());
+            println!(
+                "{n:>8} {k:>4} {plain:>12.2} {:>12.2} {:>8.2} {taken:>8} {fell:>9} {same:>8} {:>10.1} {:>10.2}",
+                best[c],
+                best[c] / plain,
+                100.0 * waves / all,
+                per_build
+            );
+        }
     }
 }

@@ -211,6 +211,10 @@ pub struct World {
     /// the plain step (tested). Default on from `skew::SKEW_FROM` sub-grains, where it is the
     /// faster (docs/PERFORMANCE.md, twelfth session); off below.
     pub skew_allowed: bool,
+    /// Steps per wavefront of a time-skewed window (default `skew::SKEW_K`; at least 1; the
+    /// bits do not depend on it: tested). Public for `examples/skew_run.rs`, which compares
+    /// values of it in one process.
+    pub skew_k: usize,
     /// A time-skewed window's state (scratch between windows).
     skew: skew::Skew,
     /// Block lists rebuilt inside time-skewed windows.
@@ -354,6 +358,7 @@ impl World {
             fixed_overflow: false,
             rebuild_every_step: false,
             skew_allowed: false,
+            skew_k: skew::SKEW_K,
             skew: skew::Skew::default(),
             skew_builds: 0,
             mirrors_stale: false,

@@ -43,7 +43,7 @@ use std::ops::Range;
 /// `skew_run -- 5000,10000,20000,100000 1024 20000 5`, one run): 1.17, 1.25, 1.12 and 0.86,
 /// so the threshold stands.
 pub(crate) const SKEW_FROM: usize = 30_000;
-/// Steps per wavefront (at most; a wavefront needs 2K + 2 blocks).
+/// Steps per wavefront (at most; a wavefront needs 2K + 2 blocks): `World::skew_k`'s default.
 pub(crate) const SKEW_K: usize = 16;
 /// Steps per window (at most; a window also ends before a wrap step).
 pub(crate) const SKEW_WINDOW: u64 = 256;
@@ -297,7 +297,8 @@ impl World {
             && !self.track_contacts
             && !self.impulses
             && self.backstop_hits.is_empty()
-            && self.subs.len() / B >= 2 * SKEW_K + 2
+            && self.skew_k >= 1
+            && self.subs.len() / B >= 2 * self.skew_k + 2
     }
 
     /// Advance `n` steps: by windows of time-skewed steps where the world allows them
@@ -309,7 +310,7 @@ impl World {
                 // The positions of steps step + 1 ..= step + l must not fall on a wrap step.
                 let room = (WRAP_EVERY - (self.step + 1) % WRAP_EVERY) % WRAP_EVERY;
                 let l = (end - self.step).min(room).min(SKEW_WINDOW);
-                if l >= SKEW_K as u64 {
+                if l >= self.skew_k as u64 {
                     // A window that ends just before a wrap step leaves the lists joined but not
                     // rebuilt: that step rebuilds them anyway, before they are used (its own
                     // prediction's rebuild test is then moot), carrying the joined memories.
@@ -339,7 +340,7 @@ impl World {
         (self.skew.window_secs, self.skew.wavefront_secs)
     }
 
-    /// `l` steps (at least `SKEW_K`) by a window of wavefronts, or by the plain step if the
+    /// `l` steps (at least `skew_k`) by a window of wavefronts, or by the plain step if the
     /// window cannot start or is undone. With `rebuild` false the global lists are left as
     /// the blocks' joined, without references: the next step must be a wrap step.
     fn skewed_window(&mut self, l: u64, rebuild: bool) -> Result<()> {
@@ -385,7 +386,7 @@ impl World {
         let waves = std::time::Instant::now();
         let mut done = 0;
         while done < l as usize && !sk.undo {
-            let k = (l as usize - done).min(SKEW_K);
+            let k = (l as usize - done).min(self.skew_k);
             self.wavefront(&mut sk, done, k);
             done += k;
         }
@@ -893,9 +894,15 @@ mod tests {
         plain.run(20_000).unwrap();
         let mut skewed = plain.clone();
         skewed.skew_allowed = true;
+        // (And by wavefronts of another, odd, number of steps.)
+        let mut skewed_5 = skewed.clone();
+        skewed_5.skew_k = 5;
         plain.run(1000).unwrap();
         skewed.run(1000).unwrap();
+        skewed_5.run(1000).unwrap();
         assert_eq!(plain.state_hash(), skewed.state_hash(), "settled: apart after 1000 steps");
+        assert_eq!(plain.state_hash(), skewed_5.state_hash(), "settled, wavefronts of 5 steps: apart after 1000 steps");
+        assert!(skewed_5.skew_windows().0 >= 2, "settled, wavefronts of 5 steps: {:?} windows", skewed_5.skew_windows());
         assert_eq!((plain.min_base_distance.to_bits(), plain.deepest_sub), (skewed.min_base_distance.to_bits(), skewed.deepest_sub));
         let (taken, fell_back) = skewed.skew_windows();
         eprintln!("settled: {taken} windows, {fell_back} fell back");
