@@ -9,6 +9,7 @@
 //! - libm's `sin_cos`, grain by grain, as the core calls it;
 //! - a Cody–Waite reduction by π/2 (three FMA parts) and fdlibm's kernel polynomials, over
 //!   the whole array at once (AVX2 + FMA where the machine has them), branch-free;
+//!
 //! and the polynomial's largest error against libm, in units in the last place, over the
 //! pile's orientations and 10⁷ pseudo-random angles in [−R, R].
 //!
@@ -20,6 +21,9 @@
 //! Using it in the core would change the last bits of every rotating scene (and so, through
 //! the chaos of a pile, its trajectories and its golden recording), which is why it is a lead
 //! measured here and not a change made.
+
+// The constants as fdlibm prints them (more digits than an f64 holds, the same values).
+#![allow(clippy::excessive_precision)]
 
 use grain_ratchet::{Scene, World};
 use std::time::Instant;
