@@ -215,6 +215,9 @@ pub struct World {
     /// bits do not depend on it: tested). Public for `examples/skew_run.rs`, which compares
     /// values of it in one process.
     pub skew_k: usize,
+    /// The skin of a time-skewed window's block lists (at least the world's own; default
+    /// `skew::SKEW_SKIN`; the bits do not depend on it). Public for `examples/skew_run.rs`.
+    pub skew_skin: f64,
     /// A time-skewed window's state (scratch between windows).
     skew: skew::Skew,
     /// Block lists rebuilt inside time-skewed windows.
@@ -359,6 +362,7 @@ impl World {
             rebuild_every_step: false,
             skew_allowed: false,
             skew_k: skew::SKEW_K,
+            skew_skin: skew::SKEW_SKIN,
             skew: skew::Skew::default(),
             skew_builds: 0,
             mirrors_stale: false,

@@ -53,7 +53,7 @@ pub(crate) const SKEW_WINDOW: u64 = 256;
 const GUARD: f64 = 1.0;
 /// The skin of the blocks' lists (at least): wider than the default 0.175, as the cost of a
 /// block build outweighs that of the extra pairs it lists; the bits do not depend on it.
-const SKEW_SKIN: f64 = 0.25;
+pub(crate) const SKEW_SKIN: f64 = 0.25;
 
 const B: usize = MOTION_BLOCK;
 
@@ -450,7 +450,7 @@ impl World {
         let nb = n / B;
         sk.n = n;
         sk.nb = nb;
-        sk.skin = self.neighbors.skin.max(SKEW_SKIN);
+        sk.skin = self.neighbors.skin.max(self.skew_skin);
         sk.undo = false;
         sk.notes.clear();
         sk.notes.resize(steps, Note::default());
