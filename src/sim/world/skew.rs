@@ -894,14 +894,15 @@ mod tests {
         plain.run(20_000).unwrap();
         let mut skewed = plain.clone();
         skewed.skew_allowed = true;
-        // (And by wavefronts of another, odd, number of steps.)
+        // (And by wavefronts of another, odd, number of steps, with block lists of a wider skin.)
         let mut skewed_5 = skewed.clone();
         skewed_5.skew_k = 5;
+        skewed_5.skew_skin = 0.4;
         plain.run(1000).unwrap();
         skewed.run(1000).unwrap();
         skewed_5.run(1000).unwrap();
         assert_eq!(plain.state_hash(), skewed.state_hash(), "settled: apart after 1000 steps");
-        assert_eq!(plain.state_hash(), skewed_5.state_hash(), "settled, wavefronts of 5 steps: apart after 1000 steps");
+        assert_eq!(plain.state_hash(), skewed_5.state_hash(), "settled, wavefronts of 5 steps, skin 0.4: apart after 1000 steps");
         assert!(skewed_5.skew_windows().0 >= 2, "settled, wavefronts of 5 steps: {:?} windows", skewed_5.skew_windows());
         assert_eq!((plain.min_base_distance.to_bits(), plain.deepest_sub), (skewed.min_base_distance.to_bits(), skewed.deepest_sub));
         let (taken, fell_back) = skewed.skew_windows();
