@@ -14,8 +14,7 @@
 //! `SKEW_KS=8,16` (say), one skewed row per number of steps per wavefront (`World::skew_k`),
 //! their samples alternated with each other's and the plain ones; with `SKEW_SKINS=0.2,0.25`,
 //! likewise one per skin of the block lists (`World::skew_skin`; every K with every skin).
-//! Wide piles below 4096
-//! sub-grains are not order-free: both columns are the plain step.
+//! Wide piles below 4096 sub-grains are not order-free: both columns are the plain step.
 
 use grain_ratchet::World;
 use grain_ratchet::perf::wide_scene;

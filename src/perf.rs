@@ -247,16 +247,6 @@ impl Sampler {
     }
 }
 
-/// Time `repeats` samples of `steps` steps from the settled world `w` ([`Sampler::take`]:
-/// each from the same state, a sample with the stage timer off and one with it on).
-pub fn measure(w: &World, steps: u64, repeats: usize, kinds: &[ObserverKind]) -> Result<Measurement> {
-    let mut s = Sampler::new(w.clone(), steps, kinds);
-    for _ in 0..repeats.max(1) {
-        s.take()?;
-    }
-    Ok(s.finish())
-}
-
 /// CSV header and rows of [`Measurement`]s.
 pub fn csv(ms: &[Measurement]) -> String {
     let mut out = String::from(

@@ -18,7 +18,6 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-
 /// 6 monomers, 3 dimers and 2 trimers on the default ratchet for 30 time units, at
 /// dt = 0.001 (the frame and step counts below are for that dt).
 fn mixture() -> Scene {
