@@ -40,10 +40,10 @@ use std::ops::Range;
 /// 2·10⁴, 0.93 at 3·10⁴, 0.73–0.89 at 5·10⁴ (docs/PERFORMANCE.md, twelfth session). Below, the
 /// plain step's state stays in cache and the skewed step has nothing to gain. On the
 /// thirteenth session's machine (a Zen 3 VM, 512 KiB of L2 per core, 32 MiB of L3;
-/// `skew_run -- 5000,10000,20000,100000 1024 20000 5`, one run): 1.17, 1.25, 1.12 and 0.86;
-/// with the samples alternated (`skew_run -- 20000,30000,50000 1024 20000 5`): 1.15, 1.04 and
-/// 0.82. The crossing there is between 3·10⁴ and 5·10⁴, on the Xeon below 3·10⁴: the
-/// threshold stands.
+/// `skew_run -- 5000,10000,20000,100000 1024 20000 5`, one run, samples not yet alternated):
+/// 1.17, 1.25, 1.12 and 0.86; with the samples alternated (`skew_run -- 20000,30000,50000
+/// 1024 20000 5`): 1.15, 1.04 and 0.82. The crossing there is between 3·10⁴ and 5·10⁴, on the
+/// Xeon below 3·10⁴: the threshold stands.
 pub(crate) const SKEW_FROM: usize = 30_000;
 /// Steps per wavefront (at most; a wavefront needs 2K + 2 blocks): `World::skew_k`'s default.
 pub(crate) const SKEW_K: usize = 16;
