@@ -104,7 +104,7 @@ impl Observer for Stress {
             }
             let n = g.n[gi] as usize;
             let f = g.first[gi] as usize;
-            let (sn, cs) = g.theta[gi].sin_cos();
+            let (sn, cs) = crate::sim::trig::sin_cos(g.theta[gi]);
             for k in f..f + n {
                 let a = s.arm[k];
                 let (rx, ry) = if n == 1 { (0.0, 0.0) } else { (a * cs, a * sn) };

@@ -12,6 +12,7 @@ mod pair_filter;
 pub mod rng;
 pub mod simd;
 pub mod strip;
+pub mod trig;
 pub mod world;
 
 pub use world::World;

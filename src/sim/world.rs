@@ -139,6 +139,39 @@ impl StageTimes {
 /// loop (a sub-grain of equal disks in 2D touches at most 6).
 const LOOKAHEAD: usize = 4;
 
+/// Scratch of a rotating world's per-step passes between grains and sub-grains.
+#[derive(Clone, Debug, Default)]
+struct Poses {
+    /// The grains of more than one sub-grain, in order, and their orientations (gathered).
+    rot: Vec<u32>,
+    theta: Vec<f64>,
+    /// sin θ, cos θ of `rot`'s grains.
+    sn_rot: Vec<f64>,
+    cs_rot: Vec<f64>,
+    /// The same per grain (0 for a monomer).
+    sn: Vec<f64>,
+    cs: Vec<f64>,
+    /// Per sub-grain: whether its grain is a monomer (placed at the grain's centre).
+    lone: Vec<bool>,
+}
+
+impl Poses {
+    fn new(g: &Grains, s: &Subs) -> Poses {
+        let rot: Vec<u32> = (0..g.len() as u32).filter(|&k| g.n[k as usize] > 1).collect();
+        let lone = s.grain.iter().map(|&k| g.n[k as usize] == 1).collect();
+        let (nr, ng) = (rot.len(), g.len());
+        Poses {
+            rot,
+            theta: vec![0.0; nr],
+            sn_rot: vec![0.0; nr],
+            cs_rot: vec![0.0; nr],
+            sn: vec![0.0; ng],
+            cs: vec![0.0; ng],
+            lone,
+        }
+    }
+}
+
 /// Active contacts of the old neighbour list, grouped by first sub-grain.
 #[derive(Clone, Debug, Default)]
 struct Remap {
@@ -282,6 +315,7 @@ pub struct World {
     pub(crate) backstop_hits: Vec<(u32, f64, f64, f64)>,
     /// Number of backstop events so far.
     pub backstops: u64,
+    poses: Poses,
 }
 
 /// Steps between the wraps of an order-free world's grains into the box (see
@@ -391,7 +425,9 @@ impl World {
             leak_depth: 0.0,
             backstop_hits: Vec::new(),
             backstops: 0,
+            poses: Poses::default(),
         };
+        w.poses = Poses::new(&w.grains, &w.subs);
         w.leak_depth = w.model.r_g;
         let g = &w.grains;
         let uniform = g.mass.iter().zip(&g.inv_mass).all(|(&m, &i)| m == g.mass[0] && i == g.inv_mass[0]);
@@ -768,30 +804,39 @@ impl World {
             }
             return;
         }
-        for gi in 0..g.len() {
-            let n = g.n[gi] as usize;
-            let f = g.first[gi] as usize;
-            if n == 1 {
-                s.x[f] = g.x[gi];
-                s.y[f] = g.y[gi];
-                s.vx[f] = g.pvx[gi];
-                s.vy[f] = g.pvy[gi];
-                s.rx[f] = 0.0;
-                s.ry[f] = 0.0;
-                continue;
-            }
-            let (sn, cs) = g.theta[gi].sin_cos();
-            let w = g.pomega[gi];
-            for k in f..f + n {
-                let a = s.arm[k];
-                let (rx, ry) = (a * cs, a * sn);
-                s.rx[k] = rx;
-                s.ry[k] = ry;
-                s.x[k] = g.x[gi] + rx;
-                s.y[k] = g.y[gi] + ry;
-                s.vx[k] = g.pvx[gi] - w * ry;
-                s.vy[k] = g.pvy[gi] + w * rx;
-            }
+        // sin θ, cos θ of the rotating grains, all at once, then every sub-grain from its
+        // grain's pose in one branch-free pass (grains of every length, in any order).
+        let p = &mut self.poses;
+        for (t, &gi) in p.theta.iter_mut().zip(&p.rot) {
+            *t = g.theta[gi as usize];
+        }
+        super::trig::sin_cos_all(&p.theta, &mut p.sn_rot, &mut p.cs_rot);
+        for (k, &gi) in p.rot.iter().enumerate() {
+            p.sn[gi as usize] = p.sn_rot[k];
+            p.cs[gi as usize] = p.cs_rot[k];
+        }
+        // Every grain-indexed slice of length ng: one bounds check per sub-grain serves all.
+        // A monomer's sub-grain is its centre, copied (no sign of zero changed by a +0). (A
+        // select by bit masks instead of the branch ran 10% slower, even in a mixture.)
+        let (ns, ng) = (s.len(), g.len());
+        let (arm, grain, lone) = (&s.arm[..ns], &s.grain[..ns], &p.lone[..ns]);
+        let (gx, gy, sn, cs) = (&g.x[..ng], &g.y[..ng], &p.sn[..ng], &p.cs[..ng]);
+        let (sx, sy, srx, sry) = (&mut s.x[..ns], &mut s.y[..ns], &mut s.rx[..ns], &mut s.ry[..ns]);
+        for k in 0..ns {
+            let (gi, m) = (grain[k] as usize, lone[k]);
+            let a = arm[k];
+            let (rx, ry) = (a * cs[gi], a * sn[gi]);
+            srx[k] = if m { 0.0 } else { rx };
+            sry[k] = if m { 0.0 } else { ry };
+            sx[k] = if m { gx[gi] } else { gx[gi] + rx };
+            sy[k] = if m { gy[gi] } else { gy[gi] + ry };
+        }
+        let (pvx, pvy, w) = (&g.pvx[..ng], &g.pvy[..ng], &g.pomega[..ng]);
+        let (svx, svy, srx, sry) = (&mut s.vx[..ns], &mut s.vy[..ns], &s.rx[..ns], &s.ry[..ns]);
+        for k in 0..ns {
+            let (gi, m) = (grain[k] as usize, lone[k]);
+            svx[k] = if m { pvx[gi] } else { pvx[gi] - w[gi] * sry[k] };
+            svy[k] = if m { pvy[gi] } else { pvy[gi] + w[gi] * srx[k] };
         }
     }
 
@@ -1384,7 +1429,7 @@ impl World {
             for &gi in &grains {
                 let gi = gi as usize;
                 let (f, n) = (self.grains.first[gi] as usize, self.grains.n[gi] as usize);
-                let (sn, cs) = self.grains.theta[gi].sin_cos();
+                let (sn, cs) = super::trig::sin_cos(self.grains.theta[gi]);
                 for q in f..f + n {
                     let a = if n > 1 { self.subs.arm[q] } else { 0.0 };
                     let (x, y) = (self.grains.x[gi] + a * cs, self.grains.y[gi] + a * sn);
