@@ -804,8 +804,9 @@ impl World {
             }
             return;
         }
-        // sin θ, cos θ of the rotating grains, all at once, then every sub-grain from its
-        // grain's pose in one branch-free pass (grains of every length, in any order).
+        // sin θ, cos θ of the rotating grains, all at once (`sim::trig`), then every
+        // sub-grain from its grain's pose in passes over the sub-grains (no loop of a grain's
+        // length, whose trip count varies in a mixture).
         let p = &mut self.poses;
         for (t, &gi) in p.theta.iter_mut().zip(&p.rot) {
             *t = g.theta[gi as usize];
