@@ -228,14 +228,15 @@ pub fn combine(runs: &[RunResult]) -> (Vec<(f64, f64)>, f64) {
 /// (from any thread), for progress.
 pub fn sweep(scenes: &[(f64, Scene)], seeds: usize, done: &(dyn Fn() + Sync)) -> Result<Vec<Point>> {
     let jobs: Vec<(usize, usize)> = (0..scenes.len()).flat_map(|p| (0..seeds).map(move |k| (p, k))).collect();
-    let results: Vec<RunResult> = jobs
-        .par_iter()
-        .map(|&(p, k)| {
+    let results: Vec<RunResult> = longest_first(
+        &jobs,
+        |&(p, _)| cost(&scenes[p].1),
+        |&(p, k)| {
             let r = run_one(&seeded(&scenes[p].1, p, k));
             done();
             r
-        })
-        .collect::<Result<_>>()?;
+        },
+    )?;
     Ok(scenes
         .iter()
         .enumerate()
@@ -247,9 +248,99 @@ pub fn sweep(scenes: &[(f64, Scene)], seeds: usize, done: &(dyn Fn() + Sync)) ->
         .collect())
 }
 
+/// A rough cost of a run of `scene`, for the order in which parallel jobs start: sub-grains
+/// × steps, a quarter more when the grains rotate.
+pub fn cost(scene: &Scene) -> f64 {
+    let rotating = scene.species.iter().any(|s| s.n > 1 && s.count > 0);
+    scene.sub_grains() as f64 * scene.steps() as f64 * if rotating { 1.25 } else { 1.0 }
+}
+
+/// `f` of every job on rayon's pool, the results in job order. The jobs start in order of
+/// decreasing `cost` (each worker takes the next when it is free: the longest-first rule),
+/// so that the last to finish is a short one: started in job order, two threads split eight
+/// Table I rows in halves and the second idled 3–6% of the run at the end, and a sweep over
+/// pile sizes (figure 2: 1 to 600 sub-grains) far more. Which thread runs a job, and when,
+/// does not change its result. On an error, no more jobs start, and the error of the first
+/// failed job in job order is returned.
+pub fn longest_first<J: Sync, R: Send>(
+    jobs: &[J],
+    cost: impl Fn(&J) -> f64,
+    f: impl Fn(&J) -> Result<R> + Sync,
+) -> Result<Vec<R>> {
+    use std::sync::Mutex;
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    let mut order: Vec<usize> = (0..jobs.len()).collect();
+    // Stable, so equal costs keep their job order.
+    order.sort_by(|&a, &b| cost(&jobs[b]).total_cmp(&cost(&jobs[a])));
+    let next = AtomicUsize::new(0);
+    let failed = AtomicBool::new(false);
+    let slots: Vec<Mutex<Option<Result<R>>>> = jobs.iter().map(|_| Mutex::new(None)).collect();
+    let workers = rayon::current_num_threads().min(jobs.len());
+    (0..workers).into_par_iter().for_each(|_| {
+        while !failed.load(Ordering::Relaxed) {
+            let Some(&j) = order.get(next.fetch_add(1, Ordering::Relaxed)) else { break };
+            let r = f(&jobs[j]);
+            if r.is_err() {
+                failed.store(true, Ordering::Relaxed);
+            }
+            *slots[j].lock().expect("a job panicked") = Some(r);
+        }
+    });
+    let mut out = Vec::with_capacity(jobs.len());
+    let mut first_err = None;
+    for slot in slots {
+        match slot.into_inner().expect("a job panicked") {
+            Some(Ok(r)) => out.push(r),
+            Some(Err(e)) => {
+                first_err.get_or_insert(e);
+            }
+            None => {}
+        }
+    }
+    match first_err {
+        Some(e) => Err(e),
+        None => Ok(out),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn longest_first_returns_results_in_job_order_and_the_first_error() {
+        let jobs: Vec<u64> = (0..40).collect();
+        // Costs that reverse and scramble the start order.
+        let r = longest_first(&jobs, |&j| ((j * 7919) % 40) as f64, |&j| Ok(j * j)).unwrap();
+        assert_eq!(r, jobs.iter().map(|j| j * j).collect::<Vec<_>>());
+        // On one thread the jobs run in cost order 39, 38, …: job 9 fails, and no job after
+        // it starts (3 would fail too).
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let ran = std::sync::atomic::AtomicUsize::new(0);
+        let bad = |j: u64| Error::Input { field: "job".into(), value: j.to_string(), allowed: "not 3 or 9".into() };
+        let e = pool.install(|| {
+            longest_first(&jobs, |&j| j as f64, |&j| {
+                ran.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                if j == 3 || j == 9 { Err(bad(j)) } else { Ok(j) }
+            })
+        });
+        assert_eq!(e.unwrap_err().to_string(), bad(9).to_string());
+        assert_eq!(ran.into_inner(), 31);
+        // Two failures that both run (the two costliest, one per thread, each waiting for the
+        // other to start): the first in job order is returned, not the first to start.
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let both = std::sync::Barrier::new(2);
+        let e = pool.install(|| {
+            longest_first(&jobs, |&j| if j == 5 { 2.0 } else if j == 0 { 1.0 } else { 0.0 }, |&j| {
+                if j == 5 || j == 0 {
+                    both.wait();
+                    return Err(bad(j));
+                }
+                Ok(j)
+            })
+        });
+        assert_eq!(e.unwrap_err().to_string(), bad(0).to_string());
+    }
 
     #[test]
     fn parameters_by_alias_and_path() {
