@@ -281,7 +281,10 @@ impl Profile {
         if y >= self.height + range {
             return;
         }
-        if y < self.surface(x) {
+        // No point above the teeth's tops is inside the solid: the surface test, two
+        // divisions, is skipped there (with a margin far above the surface's rounding, so
+        // that every point it could place inside is still tested).
+        if y < self.height * (1.0 + 1e-12) && y < self.surface(x) {
             f(self.signed_distance(x, y));
             return;
         }

@@ -808,13 +808,18 @@ impl World {
         // sub-grain from its grain's pose in passes over the sub-grains (no loop of a grain's
         // length, whose trip count varies in a mixture).
         let p = &mut self.poses;
-        for (t, &gi) in p.theta.iter_mut().zip(&p.rot) {
-            *t = g.theta[gi as usize];
-        }
-        super::trig::sin_cos_all(&p.theta, &mut p.sn_rot, &mut p.cs_rot);
-        for (k, &gi) in p.rot.iter().enumerate() {
-            p.sn[gi as usize] = p.sn_rot[k];
-            p.cs[gi as usize] = p.cs_rot[k];
+        if p.rot.len() == g.len() {
+            // No monomers: every grain's angle, in place.
+            super::trig::sin_cos_all(&g.theta, &mut p.sn, &mut p.cs);
+        } else {
+            for (t, &gi) in p.theta.iter_mut().zip(&p.rot) {
+                *t = g.theta[gi as usize];
+            }
+            super::trig::sin_cos_all(&p.theta, &mut p.sn_rot, &mut p.cs_rot);
+            for (k, &gi) in p.rot.iter().enumerate() {
+                p.sn[gi as usize] = p.sn_rot[k];
+                p.cs[gi as usize] = p.cs_rot[k];
+            }
         }
         // Every grain-indexed slice of length ng: one bounds check per sub-grain serves all.
         // A monomer's sub-grain is its centre, copied (no sign of zero changed by a +0). (A
