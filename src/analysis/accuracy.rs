@@ -151,18 +151,19 @@ pub fn scene_sweep(
 ) -> Result<(SceneRow, Vec<SceneRow>)> {
     let mut points: Vec<(IntegratorKind, f64)> = vec![reference];
     points.extend(integrators.iter().flat_map(|&i| dts.iter().map(move |&dt| (i, dt))));
-    let jobs: Vec<(usize, u64)> = (0..points.len()).flat_map(|p| (0..seeds as u64).map(move |k| (p, k))).collect();
-    let results: Vec<(f64, f64, u64)> = jobs
-        .par_iter()
-        .map(|&(p, k)| {
+    let jobs: Vec<Scene> = (0..points.len())
+        .flat_map(|p| (0..seeds as u64).map(move |k| (p, k)))
+        .map(|(p, k)| {
             let mut s = scene.clone();
             s.run.integrator = points[p].0;
             s.run.dt = points[p].1;
             s.run.duration = duration;
             s.run.seed = scene.run.seed + k;
-            one_run(&s)
+            s
         })
-        .collect::<Result<_>>()?;
+        .collect();
+    // (The reference's small dt makes its runs the longest by far: they start first.)
+    let results: Vec<(f64, f64, u64)> = super::sweep::longest_first(&jobs, super::sweep::cost, one_run)?;
     let row = |p: usize, v_ref: Option<(f64, f64, f64)>| {
         let rs = &results[p * seeds..(p + 1) * seeds];
         let vs: Vec<f64> = rs.iter().map(|r| r.0).collect();

@@ -69,7 +69,6 @@ pub fn scene(c: &Case) -> Result<Scene> {
 
 /// Combined ⟨v⟩ and SE of every case: all (case, seed) runs in parallel on all cores.
 pub fn run_all(cases: &[Case]) -> Result<Vec<(f64, f64)>> {
-    use rayon::prelude::*;
     let mut jobs = vec![];
     for (i, c) in cases.iter().enumerate() {
         let s = scene(c)?;
@@ -79,7 +78,7 @@ pub fn run_all(cases: &[Case]) -> Result<Vec<(f64, f64)>> {
             jobs.push((i, s));
         }
     }
-    let runs: Vec<(usize, sweep::RunResult)> = jobs.par_iter().map(|(i, s)| Ok((*i, sweep::run_one(s)?))).collect::<Result<_>>()?;
+    let runs: Vec<(usize, sweep::RunResult)> = sweep::longest_first(&jobs, |(_, s)| sweep::cost(s), |(i, s)| Ok((*i, sweep::run_one(s)?)))?;
     Ok((0..cases.len())
         .map(|i| {
             let mine: Vec<sweep::RunResult> = runs.iter().filter(|r| r.0 == i).map(|r| r.1.clone()).collect();
