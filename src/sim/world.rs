@@ -823,7 +823,7 @@ impl World {
         }
         // Every grain-indexed slice of length ng: one bounds check per sub-grain serves all.
         // A monomer's sub-grain is its centre, copied (no sign of zero changed by a +0). (A
-        // select by bit masks instead of the branch ran 11–13% slower, even in a mixture.)
+        // select by bit masks instead of the branch ran slower, even in a mixture.)
         let (ns, ng) = (s.len(), g.len());
         let (arm, grain, lone) = (&s.arm[..ns], &s.grain[..ns], &p.lone[..ns]);
         let (gx, gy, sn, cs) = (&g.x[..ng], &g.y[..ng], &p.sn[..ng], &p.cs[..ng]);
