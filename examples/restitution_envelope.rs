@@ -17,7 +17,7 @@ fn main() {
     let m = &s.model;
     let c = Contact { k: m.k, gamma: m.gamma, gamma_s: m.gamma_s, range: m.wall_range, m: m.mass };
     let e = Env { g: m.gravity, drag: m.drag, drag_frame: DragFrame::Lab };
-    for dt in [0.001, 0.002, 0.004, 0.005, 0.008, 0.01, 0.0125, 0.016, 0.02] {
+    for dt in [0.001, 0.002, 0.004, 0.005, 0.006, 0.00625, 0.0065, 0.007, 0.008, 0.01, 0.0125, 0.016, 0.02] {
         let (mut worst, mut at) = (0.0f64, 0.0);
         for i in 0..61 {
             let v = 0.2 + i as f64 * 0.025;

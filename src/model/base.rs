@@ -217,9 +217,14 @@ impl Profile {
         if self.is_flat() {
             return 0.0;
         }
-        let xm = if self.reversed { -x } else { x };
+        self.surface_at(self.local(x).1)
+    }
+
+    /// Height of the surface at position u ∈ [0, w) inside a tooth (mirrored frame), as
+    /// [`Profile::local`] gives it.
+    #[inline]
+    fn surface_at(&self, u: f64) -> f64 {
         let w = self.tooth_width;
-        let u = xm - super::floor(xm / w) * w;
         let xt = self.asymmetry * w;
         if u < xt { self.height * u / xt } else { self.height * (w - u) / (w - xt) }
     }
@@ -281,15 +286,23 @@ impl Profile {
         if y >= self.height + range {
             return;
         }
-        // No point above the teeth's tops is inside the solid: the surface test, two
-        // divisions, is skipped there (with a margin far above the surface's rounding, so
-        // that every point it could place inside is still tested).
-        if y < self.height * (1.0 + 1e-12) && y < self.surface(x) {
+        let (k0, u) = self.local(x);
+        // No point above the teeth's tops is inside the solid: the surface test, a division,
+        // is skipped there (with a margin far above the surface's rounding, so that every
+        // point it could place inside is still tested).
+        if y < self.height * (1.0 + 1e-12) && y < self.surface_at(u) {
             f(self.signed_distance(x, y));
             return;
         }
-        let (k0, u) = self.local(x);
-        for dk in -1..=1 {
+        // A tooth's faces and tip lie within its own [0, w) of u, so every contact with the
+        // tooth before (after) is at least u (w − u) away: that tooth is looked at only when
+        // this is under `range`, with a margin far above the rounding of u and of the
+        // distances, so that every contact the test of all three teeth finds is still found,
+        // in the same order.
+        let near = range + 1e-9 * (1.0 + self.tooth_width);
+        let first = if u < near { -1 } else { 0 };
+        let last = if self.tooth_width - u < near { 1 } else { 0 };
+        for dk in first..=last {
             let off = dk as f64 * self.tooth_width;
             let (ux, uy) = (u - off, y);
             // Faces.

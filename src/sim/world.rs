@@ -486,7 +486,7 @@ impl World {
         self.mirrors_stale = false;
         self.update_subgrains();
         let wrap = self.wraps_at(self.step);
-        self.rebuild_neighbors(self.drive_now().y, wrap)?;
+        self.rebuild_neighbors(self.drive_now().y, wrap, true)?;
         self.forces(self.time());
         if self.fixed_overflow {
             return Err(self.blow_up_fixed());
@@ -704,7 +704,8 @@ impl World {
         // there), so that its bits do not depend on when the lists are rebuilt.
         let wrap = self.wraps_at(self.step + 1);
         if rebuild || (wrap && self.order_free) || self.rebuild_every_step {
-            self.rebuild_neighbors(drive.y, wrap)?;
+            // (The sub-grains were placed from the predicted poses above.)
+            self.rebuild_neighbors(drive.y, wrap, true)?;
         }
         clock.lap(&mut self.times.neighbours);
         let ok = if fused {
@@ -858,13 +859,18 @@ impl World {
 
     /// Wrap grains into the box (with `wrap`), recompute sub-grains, rebuild the pair list and
     /// the list of sub-grains near the base.
-    /// `drive_y`: the base's height at the time of the positions.
-    fn rebuild_neighbors(&mut self, drive_y: f64, wrap: bool) -> Result<()> {
+    /// `drive_y`: the base's height at the time of the positions. `subs_current`: the
+    /// sub-grains were placed from the grains' present poses (then a rotating scene whose
+    /// grains the wrap did not move keeps them: the same values, without a second pass of
+    /// sines and cosines).
+    fn rebuild_neighbors(&mut self, drive_y: f64, wrap: bool, subs_current: bool) -> Result<()> {
         let width = self.width();
         let g = &mut self.grains;
+        let mut wrapped = false;
         if wrap {
             for k in 0..g.len() {
                 if !(0.0..width).contains(&g.x[k]) {
+                    wrapped = true;
                     let im = (g.x[k] / width).floor();
                     g.x[k] -= im * width;
                     if g.x[k] >= width {
@@ -874,7 +880,9 @@ impl World {
                 }
             }
         }
-        self.update_subgrains();
+        if wrapped || !subs_current || !self.rotating {
+            self.update_subgrains();
+        }
         // Active contacts of the old list, grouped by their first sub-grain (a counting sort),
         // so that the new list finds its memory in O(1) per pair.
         let mut old = std::mem::take(&mut self.remap);

@@ -433,7 +433,7 @@ impl World {
         self.renumber(&inv, &order);
         let done = if rebuild {
             let wrap = self.wraps_at(self.step);
-            self.rebuild_neighbors(self.drive_now().y, wrap)
+            self.rebuild_neighbors(self.drive_now().y, wrap, false)
         } else {
             debug_assert!(self.wraps_at(self.step + 1));
             Ok(())
