@@ -3,7 +3,7 @@
 //! indices in list order.
 //!
 //! Two copies of the same test: a scalar loop, and with AVX2 four pairs at a time (the
-//! positions gathered, the four indices written at once and the count advanced by how many
+//! positions loaded one by one into vectors, the four indices written at once and the count advanced by how many
 //! passed). Both compute d² with the same operations in the same order, that is
 //! (x_i − x_j + shift)² plus (y_i − y_j)², and compare it the same way (false for NaN), so
 //! they list the same pairs; `sim::simd` chooses at run time and a test compares them on
@@ -112,13 +112,19 @@ unsafe fn contacts_avx2(room: &mut [MaybeUninit<u32>], l: &List) -> usize {
         // SAFETY: p + 4 ≤ np for the four-wide loads; gathered indices < len(x), len(y)
         // (caller); the four slots from m ≤ p end at or before p + 4 ≤ np ≤ room's length.
         unsafe {
-            let ii = _mm_loadu_si128(i.as_ptr().add(p) as *const __m128i);
-            let jj = _mm_loadu_si128(j.as_ptr().add(p) as *const __m128i);
+            // The positions by scalar loads put together: on Zen 3 four gathers per four
+            // pairs cost more than the sixteen loads.
+            let (ip, jp) = (i.as_ptr().add(p), j.as_ptr().add(p));
+            let (a0, a1, a2, a3) = (*ip as usize, *ip.add(1) as usize, *ip.add(2) as usize, *ip.add(3) as usize);
+            let (b0, b1, b2, b3) = (*jp as usize, *jp.add(1) as usize, *jp.add(2) as usize, *jp.add(3) as usize);
+            let ld = |v: *const f64, k0: usize, k1: usize, k2: usize, k3: usize| {
+                _mm256_set_pd(*v.add(k3), *v.add(k2), *v.add(k1), *v.add(k0))
+            };
             let rx = _mm256_add_pd(
-                _mm256_sub_pd(_mm256_i32gather_pd::<8>(xp, ii), _mm256_i32gather_pd::<8>(xp, jj)),
+                _mm256_sub_pd(ld(xp, a0, a1, a2, a3), ld(xp, b0, b1, b2, b3)),
                 _mm256_loadu_pd(shift.as_ptr().add(p)),
             );
-            let ry = _mm256_sub_pd(_mm256_i32gather_pd::<8>(yp, ii), _mm256_i32gather_pd::<8>(yp, jj));
+            let ry = _mm256_sub_pd(ld(yp, a0, a1, a2, a3), ld(yp, b0, b1, b2, b3));
             let d2 = _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry));
             let near = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, r2v)) as usize;
             // p is a multiple of 4: its four bits lie in one word.
