@@ -153,6 +153,9 @@ struct Poses {
     cs: Vec<f64>,
     /// Per sub-grain: whether its grain is a monomer (placed at the grain's centre).
     lone: Vec<bool>,
+    /// N when every grain has the same N > 1 sub-grains, grain k's at k·N.. (a scene of one
+    /// elongated species): then the sub-grains are placed grain by grain (`place_rows`).
+    rows: usize,
 }
 
 impl Poses {
@@ -160,7 +163,10 @@ impl Poses {
         let rot: Vec<u32> = (0..g.len() as u32).filter(|&k| g.n[k as usize] > 1).collect();
         let lone = s.grain.iter().map(|&k| g.n[k as usize] == 1).collect();
         let (nr, ng) = (rot.len(), g.len());
+        let n0 = g.n.first().map_or(0, |&n| n as usize);
+        let uniform = n0 > 1 && (0..ng).all(|k| g.n[k] as usize == n0 && g.first[k] as usize == k * n0);
         Poses {
+            rows: if uniform && s.len() == ng * n0 { n0 } else { 0 },
             rot,
             theta: vec![0.0; nr],
             sn_rot: vec![0.0; nr],
@@ -821,6 +827,11 @@ impl World {
                 p.sn[gi as usize] = p.sn_rot[k];
                 p.cs[gi as usize] = p.cs_rot[k];
             }
+        }
+        match p.rows {
+            2 => return place_rows::<2>(g, s, &p.sn, &p.cs),
+            3 => return place_rows::<3>(g, s, &p.sn, &p.cs),
+            _ => {}
         }
         // Every grain-indexed slice of length ng: one bounds check per sub-grain serves all.
         // A monomer's sub-grain is its centre, copied (no sign of zero changed by a +0). (A
@@ -1505,6 +1516,13 @@ impl World {
             body_forces_monomers(&mut g.fx[..n], &mut g.fy[..n], sfx, sfy, mass, pvx, pvy, b);
             return;
         }
+        if !contact_point {
+            match self.poses.rows {
+                2 => return body_rows::<2>(g, s, b, c_rot),
+                3 => return body_rows::<3>(g, s, b, c_rot),
+                _ => {}
+            }
+        }
         for gi in 0..g.len() {
             let f = g.first[gi] as usize;
             let n = g.n[gi] as usize;
@@ -1602,6 +1620,54 @@ impl World {
             h.u64(i as u64);
         }
         h.finish()
+    }
+}
+
+/// The body stage of `World::body_forces` (shear at the centres) where every grain has N
+/// sub-grains, grain k's at k·N.. (`Poses::rows`): the same sums in the same order, with a
+/// loop of fixed length.
+#[inline(always)]
+fn body_rows<const N: usize>(g: &mut Grains, s: &Subs, b: integrate::BodyTerms, c_rot: f64) {
+    let ng = g.len();
+    let ns = ng * N;
+    let (sfx, sfy, srx, sry) = (&s.fx[..ns], &s.fy[..ns], &s.rx[..ns], &s.ry[..ns]);
+    for gi in 0..ng {
+        let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
+        for q in 0..N {
+            let k = gi * N + q;
+            fx += sfx[k];
+            fy += sfy[k];
+            tq += srx[k] * sfy[k] - sry[k] * sfx[k];
+        }
+        (g.fx[gi], g.fy[gi]) = b.force(fx, fy, g.mass[gi], g.pvx[gi], g.pvy[gi]);
+        g.torque[gi] = tq - c_rot * g.point_inertia[gi] * g.pomega[gi];
+    }
+}
+
+/// The sub-grains' positions, arms and velocities from the poses, as the pass over the
+/// sub-grains of `World::update_subgrains` gives them (the same operations), grain by grain
+/// where every grain has N sub-grains, grain k's at k·N.. (`Poses::rows`): the grain's
+/// values read once, no look-up per sub-grain.
+#[inline(always)]
+fn place_rows<const N: usize>(g: &Grains, s: &mut Subs, sn: &[f64], cs: &[f64]) {
+    let ng = g.len();
+    let ns = ng * N;
+    let (gx, gy, pvx, pvy, w, sn, cs) = (&g.x[..ng], &g.y[..ng], &g.pvx[..ng], &g.pvy[..ng], &g.pomega[..ng], &sn[..ng], &cs[..ng]);
+    let (arm, sx, sy) = (&s.arm[..ns], &mut s.x[..ns], &mut s.y[..ns]);
+    let (srx, sry, svx, svy) = (&mut s.rx[..ns], &mut s.ry[..ns], &mut s.vx[..ns], &mut s.vy[..ns]);
+    for gi in 0..ng {
+        let (c, sv, x, y, vx, vy, om) = (cs[gi], sn[gi], gx[gi], gy[gi], pvx[gi], pvy[gi], w[gi]);
+        for q in 0..N {
+            let k = gi * N + q;
+            let a = arm[k];
+            let (rx, ry) = (a * c, a * sv);
+            srx[k] = rx;
+            sry[k] = ry;
+            sx[k] = x + rx;
+            sy[k] = y + ry;
+            svx[k] = vx - om * ry;
+            svy[k] = vy + om * rx;
+        }
     }
 }
 
