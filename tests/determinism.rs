@@ -37,10 +37,15 @@ fn placement_has_no_overlaps_and_randomised_species_order() {
             assert!(d >= s.model.r_g - 1e-12, "sub-grains {a} and {b} overlap: {d}");
         }
     }
-    // Species are interleaved, not dropped in blocks.
-    let sp = &w.grains.species;
-    let switches = sp.windows(2).filter(|p| p[0] != p[1]).count();
-    assert!(switches > 20, "only {switches} species changes in the drop order");
+    // Species are dropped interleaved, not in blocks: grains higher in the rain deposit came
+    // later, and going up the pile the species change often. (The grains are numbered by
+    // species after the drop, which is the same placement.)
+    let g = &w.grains;
+    assert!(g.species.windows(2).all(|p| p[0] <= p[1]), "not numbered by species");
+    let mut up: Vec<usize> = (0..g.len()).collect();
+    up.sort_by(|&a, &b| g.y[a].total_cmp(&g.y[b]));
+    let switches = up.windows(2).filter(|p| g.species[p[0]] != g.species[p[1]]).count();
+    assert!(switches > 20, "only {switches} species changes going up the drop");
 }
 
 /// The streaming loops run AVX2 copies where the processor has them (`sim::simd`): both

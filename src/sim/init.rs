@@ -4,7 +4,8 @@
 //! different grains start closer than r_g. The grains start at rest and fall onto the
 //! vibrating base during the transient. Large scenes ([`super::neighbors::is_large`]: 4096
 //! sub-grains or more) are numbered in x order after the drop (the same placement), so that
-//! neighbours lie near each other in memory.
+//! neighbours lie near each other in memory; smaller ones by species (the same placement), so
+//! that the step handles each species' grains together.
 
 use super::rng::SplitMix64;
 use crate::model::grain;
@@ -74,6 +75,10 @@ pub fn place(scene: &Scene) -> Vec<Placed> {
     }
     if is_large(scene.sub_grains()) {
         out.sort_by(|a, b| a.x.total_cmp(&b.x));
+    } else {
+        // Numbered by species (in the drop's order within each): the step then runs over
+        // each species' grains with loops of fixed length (`World`'s runs).
+        out.sort_by_key(|p| p.species);
     }
     out
 }

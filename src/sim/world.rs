@@ -153,9 +153,12 @@ struct Poses {
     cs: Vec<f64>,
     /// Per sub-grain: whether its grain is a monomer (placed at the grain's centre).
     lone: Vec<bool>,
-    /// N when every grain has the same N > 1 sub-grains, grain k's at k·N.. (a scene of one
-    /// elongated species): then the sub-grains are placed grain by grain (`place_rows`).
-    rows: usize,
+    /// The grains as runs of one species, (first grain, end, sub-grains per grain), when
+    /// there are few of them and every grain has at most 3 sub-grains (a scene numbered by
+    /// species, `init::place`): then the sines and cosines are taken run by run in place, and
+    /// the sub-grains placed and the body forces summed grain by grain with loops of fixed
+    /// length (`place_rows`, `body_rows`). Empty otherwise.
+    runs: Vec<(usize, usize, usize)>,
 }
 
 impl Poses {
@@ -163,10 +166,26 @@ impl Poses {
         let rot: Vec<u32> = (0..g.len() as u32).filter(|&k| g.n[k as usize] > 1).collect();
         let lone = s.grain.iter().map(|&k| g.n[k as usize] == 1).collect();
         let (nr, ng) = (rot.len(), g.len());
-        let n0 = g.n.first().map_or(0, |&n| n as usize);
-        let uniform = n0 > 1 && (0..ng).all(|k| g.n[k] as usize == n0 && g.first[k] as usize == k * n0);
+        let mut runs: Vec<(usize, usize, usize)> = Vec::new();
+        for k in 0..ng {
+            let n = g.n[k] as usize;
+            match runs.last_mut() {
+                Some(r) if r.2 == n => r.1 = k + 1,
+                _ => runs.push((k, k + 1, n)),
+            }
+        }
+        // Sub-grains in grain order, grain k's from first[k] (as `Subs` lays them out).
+        let mut at = 0;
+        let laid_out = (0..ng).all(|k| {
+            let ok = g.first[k] as usize == at;
+            at += g.n[k] as usize;
+            ok
+        }) && at == s.len();
+        if !laid_out || runs.iter().any(|r| r.2 > 3) || runs.len() > 1 + ng / 16 {
+            runs.clear();
+        }
         Poses {
-            rows: if uniform && s.len() == ng * n0 { n0 } else { 0 },
+            runs,
             rot,
             theta: vec![0.0; nr],
             sn_rot: vec![0.0; nr],
@@ -812,9 +831,25 @@ impl World {
             return;
         }
         // sin θ, cos θ of the rotating grains, all at once (`sim::trig`), then every
-        // sub-grain from its grain's pose in passes over the sub-grains (no loop of a grain's
-        // length, whose trip count varies in a mixture).
+        // sub-grain from its grain's pose: species run by species run where the grains are
+        // numbered so (`Poses::runs`, loops of fixed length), else in passes over the
+        // sub-grains (no loop of a grain's length, whose trip count varies in a mixture).
         let p = &mut self.poses;
+        if !p.runs.is_empty() {
+            for &(g0, g1, n) in &p.runs {
+                if n > 1 {
+                    super::trig::sin_cos_all(&g.theta[g0..g1], &mut p.sn[g0..g1], &mut p.cs[g0..g1]);
+                }
+            }
+            for &(g0, g1, n) in &p.runs {
+                match n {
+                    1 => place_lone(g, s, g0, g1),
+                    2 => place_rows::<2>(g, s, &p.sn, &p.cs, g0, g1),
+                    _ => place_rows::<3>(g, s, &p.sn, &p.cs, g0, g1),
+                }
+            }
+            return;
+        }
         if p.rot.len() == g.len() {
             // No monomers: every grain's angle, in place.
             super::trig::sin_cos_all(&g.theta, &mut p.sn, &mut p.cs);
@@ -827,11 +862,6 @@ impl World {
                 p.sn[gi as usize] = p.sn_rot[k];
                 p.cs[gi as usize] = p.cs_rot[k];
             }
-        }
-        match p.rows {
-            2 => return place_rows::<2>(g, s, &p.sn, &p.cs),
-            3 => return place_rows::<3>(g, s, &p.sn, &p.cs),
-            _ => {}
         }
         // Every grain-indexed slice of length ng: one bounds check per sub-grain serves all.
         // A monomer's sub-grain is its centre, copied (no sign of zero changed by a +0). (A
@@ -1516,12 +1546,15 @@ impl World {
             body_forces_monomers(&mut g.fx[..n], &mut g.fy[..n], sfx, sfy, mass, pvx, pvy, b);
             return;
         }
-        if !contact_point {
-            match self.poses.rows {
-                2 => return body_rows::<2>(g, s, b, c_rot),
-                3 => return body_rows::<3>(g, s, b, c_rot),
-                _ => {}
+        if !contact_point && !self.poses.runs.is_empty() {
+            for &(g0, g1, n) in &self.poses.runs {
+                match n {
+                    1 => body_rows::<1>(g, s, b, c_rot, g0, g1),
+                    2 => body_rows::<2>(g, s, b, c_rot, g0, g1),
+                    _ => body_rows::<3>(g, s, b, c_rot, g0, g1),
+                }
             }
+            return;
         }
         for gi in 0..g.len() {
             let f = g.first[gi] as usize;
@@ -1623,18 +1656,18 @@ impl World {
     }
 }
 
-/// The body stage of `World::body_forces` (shear at the centres) where every grain has N
-/// sub-grains, grain k's at k·N.. (`Poses::rows`): the same sums in the same order, with a
-/// loop of fixed length.
+/// The body stage of `World::body_forces` (shear at the centres) for the grains g0..g1, of
+/// N sub-grains each, laid out from first[g0] (a run of `Poses::runs`): the same sums in the
+/// same order as the loop over any grains, with a loop of fixed length.
 #[inline(always)]
-fn body_rows<const N: usize>(g: &mut Grains, s: &Subs, b: integrate::BodyTerms, c_rot: f64) {
-    let ng = g.len();
-    let ns = ng * N;
-    let (sfx, sfy, srx, sry) = (&s.fx[..ns], &s.fy[..ns], &s.rx[..ns], &s.ry[..ns]);
-    for gi in 0..ng {
+fn body_rows<const N: usize>(g: &mut Grains, s: &Subs, b: integrate::BodyTerms, c_rot: f64, g0: usize, g1: usize) {
+    let s0 = g.first[g0] as usize;
+    let ns = (g1 - g0) * N;
+    let (sfx, sfy, srx, sry) = (&s.fx[s0..s0 + ns], &s.fy[s0..s0 + ns], &s.rx[s0..s0 + ns], &s.ry[s0..s0 + ns]);
+    for gi in g0..g1 {
         let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
         for q in 0..N {
-            let k = gi * N + q;
+            let k = (gi - g0) * N + q;
             fx += sfx[k];
             fy += sfy[k];
             tq += srx[k] * sfy[k] - sry[k] * sfx[k];
@@ -1644,21 +1677,22 @@ fn body_rows<const N: usize>(g: &mut Grains, s: &Subs, b: integrate::BodyTerms, 
     }
 }
 
-/// The sub-grains' positions, arms and velocities from the poses, as the pass over the
-/// sub-grains of `World::update_subgrains` gives them (the same operations), grain by grain
-/// where every grain has N sub-grains, grain k's at k·N.. (`Poses::rows`): the grain's
-/// values read once, no look-up per sub-grain.
+/// The sub-grains of the grains g0..g1, of N > 1 sub-grains each, laid out from first[g0] (a
+/// run of `Poses::runs`): positions, arms and velocities from the poses with the same
+/// operations as the pass over any sub-grains in `World::update_subgrains`, grain by grain
+/// (the grain's values read once, no look-up per sub-grain).
 #[inline(always)]
-fn place_rows<const N: usize>(g: &Grains, s: &mut Subs, sn: &[f64], cs: &[f64]) {
-    let ng = g.len();
-    let ns = ng * N;
-    let (gx, gy, pvx, pvy, w, sn, cs) = (&g.x[..ng], &g.y[..ng], &g.pvx[..ng], &g.pvy[..ng], &g.pomega[..ng], &sn[..ng], &cs[..ng]);
-    let (arm, sx, sy) = (&s.arm[..ns], &mut s.x[..ns], &mut s.y[..ns]);
-    let (srx, sry, svx, svy) = (&mut s.rx[..ns], &mut s.ry[..ns], &mut s.vx[..ns], &mut s.vy[..ns]);
-    for gi in 0..ng {
-        let (c, sv, x, y, vx, vy, om) = (cs[gi], sn[gi], gx[gi], gy[gi], pvx[gi], pvy[gi], w[gi]);
+fn place_rows<const N: usize>(g: &Grains, s: &mut Subs, sn: &[f64], cs: &[f64], g0: usize, g1: usize) {
+    let s0 = g.first[g0] as usize;
+    let ns = (g1 - g0) * N;
+    let (gx, gy, pvx, pvy, w) = (&g.x[g0..g1], &g.y[g0..g1], &g.pvx[g0..g1], &g.pvy[g0..g1], &g.pomega[g0..g1]);
+    let (sn, cs) = (&sn[g0..g1], &cs[g0..g1]);
+    let (arm, sx, sy) = (&s.arm[s0..s0 + ns], &mut s.x[s0..s0 + ns], &mut s.y[s0..s0 + ns]);
+    let (srx, sry, svx, svy) = (&mut s.rx[s0..s0 + ns], &mut s.ry[s0..s0 + ns], &mut s.vx[s0..s0 + ns], &mut s.vy[s0..s0 + ns]);
+    for i in 0..g1 - g0 {
+        let (c, sv, x, y, vx, vy, om) = (cs[i], sn[i], gx[i], gy[i], pvx[i], pvy[i], w[i]);
         for q in 0..N {
-            let k = gi * N + q;
+            let k = i * N + q;
             let a = arm[k];
             let (rx, ry) = (a * c, a * sv);
             srx[k] = rx;
@@ -1669,6 +1703,20 @@ fn place_rows<const N: usize>(g: &Grains, s: &mut Subs, sn: &[f64], cs: &[f64]) 
             svy[k] = vy + om * rx;
         }
     }
+}
+
+/// The sub-grains of the monomers g0..g1, laid out from first[g0]: each its grain's centre
+/// and velocity, copied, with zero arm (as in `World::update_subgrains`).
+#[inline(always)]
+fn place_lone(g: &Grains, s: &mut Subs, g0: usize, g1: usize) {
+    let s0 = g.first[g0] as usize;
+    let s1 = s0 + (g1 - g0);
+    s.x[s0..s1].copy_from_slice(&g.x[g0..g1]);
+    s.y[s0..s1].copy_from_slice(&g.y[g0..g1]);
+    s.rx[s0..s1].fill(0.0);
+    s.ry[s0..s1].fill(0.0);
+    s.vx[s0..s1].copy_from_slice(&g.pvx[g0..g1]);
+    s.vy[s0..s1].copy_from_slice(&g.pvy[g0..g1]);
 }
 
 dispatch! {
@@ -2046,6 +2094,60 @@ mod tests {
         // Grains crossed the boundary between wraps, and the wraps moved some (so both count).
         assert!(strayed && worlds[0].grains.image.iter().any(|&i| i != 0));
         assert_ne!(worlds[2].state_hash(), worlds[3].state_hash(), "the control's schedules gave the same bits");
+    }
+
+    /// The species runs (`Poses::runs`: sines and cosines in place, sub-grains placed and
+    /// body forces summed grain by grain) give the bits of the pass over any grains, for one
+    /// species and for mixtures numbered by species at the drop.
+    #[test]
+    fn species_runs_give_the_bits_of_the_general_pass() {
+        let scenes = [("table1-2-dimers", 1), ("table1-3-trimers", 1), ("table1-5-mono-di", 2), ("table1-6-mono-tri", 2), ("table1-7-di-tri", 2)];
+        for (name, want) in scenes {
+            let mut runs = World::new(&Scene::load(name).unwrap()).unwrap();
+            let species = runs.grains.species.clone();
+            assert!(species.windows(2).all(|w| w[0] <= w[1]), "{name}: not numbered by species");
+            assert_eq!(runs.poses.runs.len(), want, "{name}");
+            let mut general = runs.clone();
+            general.poses.runs.clear();
+            for step in 0..3000 {
+                runs.step().unwrap();
+                general.step().unwrap();
+                if step % 500 == 0 {
+                    assert_eq!(runs.state_hash(), general.state_hash(), "{name}: apart at step {step}");
+                }
+            }
+            assert_eq!(runs.state_hash(), general.state_hash(), "{name}");
+            assert_eq!(runs.subs.x, general.subs.x, "{name}");
+        }
+    }
+
+    /// Numbering a mixture's grains by species changes only the order of the sums: the same
+    /// drop numbered in x order (species interleaved, no runs: the general pass) moves the
+    /// same way, grain for grain, to rounding.
+    #[test]
+    fn numbering_a_mixture_by_species_moves_it_as_another_numbering() {
+        for name in ["table1-5-mono-di", "table1-7-di-tri"] {
+            let scene = Scene::load(name).unwrap();
+            let placed = init::place(&scene);
+            let mut perm: Vec<usize> = (0..placed.len()).collect();
+            perm.sort_by(|&a, &b| placed[a].x.total_cmp(&placed[b].x));
+            let shuffled: Vec<init::Placed> = perm.iter().map(|&k| placed[k]).collect();
+            let mut by_species = World::with_placement(&scene, &placed).unwrap();
+            let mut by_x = World::with_placement(&scene, &shuffled).unwrap();
+            assert!(!by_species.poses.runs.is_empty() && by_x.poses.runs.is_empty(), "{name}");
+            let mut worst = 0.0f64;
+            for _ in 0..6000 {
+                by_species.step().unwrap();
+                by_x.step().unwrap();
+                for (j, &k) in perm.iter().enumerate() {
+                    let (a, b) = (&by_species.grains, &by_x.grains);
+                    worst = worst.max((a.x[k] - b.x[j]).abs()).max((a.y[k] - b.y[j]).abs()).max((a.theta[k] - b.theta[j]).abs());
+                }
+            }
+            eprintln!("{name}: largest difference by species against by x over 6000 steps: {worst:e}");
+            assert!(worst > 0.0, "{name}: the same bits (the sums' order did not change?)");
+            assert!(worst < 1e-9, "{name}: the numberings apart by {worst}");
+        }
     }
 
     /// A scene from `BY_COLUMN_FROM` sub-grains on is numbered in x order and listed by
