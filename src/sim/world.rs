@@ -1664,16 +1664,18 @@ fn body_rows<const N: usize>(g: &mut Grains, s: &Subs, b: integrate::BodyTerms, 
     let s0 = g.first[g0] as usize;
     let ns = (g1 - g0) * N;
     let (sfx, sfy, srx, sry) = (&s.fx[s0..s0 + ns], &s.fy[s0..s0 + ns], &s.rx[s0..s0 + ns], &s.ry[s0..s0 + ns]);
-    for gi in g0..g1 {
+    let (mass, pvx, pvy, pw, inertia) = (&g.mass[g0..g1], &g.pvx[g0..g1], &g.pvy[g0..g1], &g.pomega[g0..g1], &g.point_inertia[g0..g1]);
+    let (gfx, gfy, gtq) = (&mut g.fx[g0..g1], &mut g.fy[g0..g1], &mut g.torque[g0..g1]);
+    let subs = sfx.chunks_exact(N).zip(sfy.chunks_exact(N)).zip(srx.chunks_exact(N).zip(sry.chunks_exact(N)));
+    for (i, ((cfx, cfy), (crx, cry))) in subs.enumerate() {
         let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
         for q in 0..N {
-            let k = (gi - g0) * N + q;
-            fx += sfx[k];
-            fy += sfy[k];
-            tq += srx[k] * sfy[k] - sry[k] * sfx[k];
+            fx += cfx[q];
+            fy += cfy[q];
+            tq += crx[q] * cfy[q] - cry[q] * cfx[q];
         }
-        (g.fx[gi], g.fy[gi]) = b.force(fx, fy, g.mass[gi], g.pvx[gi], g.pvy[gi]);
-        g.torque[gi] = tq - c_rot * g.point_inertia[gi] * g.pomega[gi];
+        (gfx[i], gfy[i]) = b.force(fx, fy, mass[i], pvx[i], pvy[i]);
+        gtq[i] = tq - c_rot * inertia[i] * pw[i];
     }
 }
 
@@ -1689,18 +1691,19 @@ fn place_rows<const N: usize>(g: &Grains, s: &mut Subs, sn: &[f64], cs: &[f64], 
     let (sn, cs) = (&sn[g0..g1], &cs[g0..g1]);
     let (arm, sx, sy) = (&s.arm[s0..s0 + ns], &mut s.x[s0..s0 + ns], &mut s.y[s0..s0 + ns]);
     let (srx, sry, svx, svy) = (&mut s.rx[s0..s0 + ns], &mut s.ry[s0..s0 + ns], &mut s.vx[s0..s0 + ns], &mut s.vy[s0..s0 + ns]);
-    for i in 0..g1 - g0 {
+    let pos = arm.chunks_exact(N).zip(sx.chunks_exact_mut(N).zip(sy.chunks_exact_mut(N)));
+    let rest = srx.chunks_exact_mut(N).zip(sry.chunks_exact_mut(N)).zip(svx.chunks_exact_mut(N).zip(svy.chunks_exact_mut(N)));
+    for (i, ((ca, (cx, cy)), ((crx, cry), (cvx, cvy)))) in pos.zip(rest).enumerate() {
         let (c, sv, x, y, vx, vy, om) = (cs[i], sn[i], gx[i], gy[i], pvx[i], pvy[i], w[i]);
         for q in 0..N {
-            let k = i * N + q;
-            let a = arm[k];
+            let a = ca[q];
             let (rx, ry) = (a * c, a * sv);
-            srx[k] = rx;
-            sry[k] = ry;
-            sx[k] = x + rx;
-            sy[k] = y + ry;
-            svx[k] = vx - om * ry;
-            svy[k] = vy + om * rx;
+            crx[q] = rx;
+            cry[q] = ry;
+            cx[q] = x + rx;
+            cy[q] = y + ry;
+            cvx[q] = vx - om * ry;
+            cvy[q] = vy + om * rx;
         }
     }
 }
