@@ -1002,8 +1002,9 @@ impl World {
                 if count <= LOOKAHEAD {
                     let group = &old.items[a..a + LOOKAHEAD];
                     for (t, e) in group.iter().enumerate() {
-                        let hit = (t < count) & (e.0 == j);
-                        found = if hit { e.1 } else { found };
+                        // All ones on a hit, by arithmetic (a select here compiled to branches).
+                        let hit = (((t < count) & (e.0 == j)) as u32).wrapping_neg();
+                        found ^= (found ^ e.1) & hit;
                     }
                 } else if let Some(e) = old.items[a..b].iter().find(|e| e.0 == j) {
                     found = e.1;
