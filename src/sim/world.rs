@@ -841,13 +841,7 @@ impl World {
                     super::trig::sin_cos_all(&g.theta[g0..g1], &mut p.sn[g0..g1], &mut p.cs[g0..g1]);
                 }
             }
-            for &(g0, g1, n) in &p.runs {
-                match n {
-                    1 => place_lone(g, s, g0, g1),
-                    2 => place_rows::<2>(g, s, &p.sn, &p.cs, g0, g1),
-                    _ => place_rows::<3>(g, s, &p.sn, &p.cs, g0, g1),
-                }
-            }
+            place_runs(g, s, &p.sn, &p.cs, &p.runs);
             return;
         }
         if p.rot.len() == g.len() {
@@ -1548,13 +1542,7 @@ impl World {
             return;
         }
         if !contact_point && !self.poses.runs.is_empty() {
-            for &(g0, g1, n) in &self.poses.runs {
-                match n {
-                    1 => body_rows::<1>(g, s, b, c_rot, g0, g1),
-                    2 => body_rows::<2>(g, s, b, c_rot, g0, g1),
-                    _ => body_rows::<3>(g, s, b, c_rot, g0, g1),
-                }
-            }
+            body_runs(g, s, b, c_rot, &self.poses.runs);
             return;
         }
         for gi in 0..g.len() {
@@ -1721,6 +1709,35 @@ fn place_lone(g: &Grains, s: &mut Subs, g0: usize, g1: usize) {
     s.ry[s0..s1].fill(0.0);
     s.vx[s0..s1].copy_from_slice(&g.pvx[g0..g1]);
     s.vy[s0..s1].copy_from_slice(&g.pvy[g0..g1]);
+}
+
+dispatch! {
+/// The sub-grains of every species run (`Poses::runs`) from the poses (compiled for AVX2 too,
+/// `sim::simd`: the same operations, more of them per instruction where the compiler finds
+/// them).
+fn place_runs(g: &Grains, s: &mut Subs, sn: &[f64], cs: &[f64], runs: &[(usize, usize, usize)]) {
+    for &(g0, g1, n) in runs {
+        match n {
+            1 => place_lone(g, s, g0, g1),
+            2 => place_rows::<2>(g, s, sn, cs, g0, g1),
+            _ => place_rows::<3>(g, s, sn, cs, g0, g1),
+        }
+    }
+}
+}
+
+dispatch! {
+/// The body stage of every species run (`Poses::runs`; compiled for AVX2 too, as
+/// [`place_runs`]).
+fn body_runs(g: &mut Grains, s: &Subs, b: integrate::BodyTerms, c_rot: f64, runs: &[(usize, usize, usize)]) {
+    for &(g0, g1, n) in runs {
+        match n {
+            1 => body_rows::<1>(g, s, b, c_rot, g0, g1),
+            2 => body_rows::<2>(g, s, b, c_rot, g0, g1),
+            _ => body_rows::<3>(g, s, b, c_rot, g0, g1),
+        }
+    }
+}
 }
 
 dispatch! {
