@@ -276,7 +276,14 @@ impl Profile {
     /// Calls `f` with every contact of a sub-grain centre at (x, y) (base frame) with the
     /// virtual wall of range `range` (see the module docs).
     #[inline]
-    pub fn for_each_contact(&self, x: f64, y: f64, range: f64, mut f: impl FnMut(BaseContact)) {
+    pub fn for_each_contact(&self, x: f64, y: f64, range: f64, f: impl FnMut(BaseContact)) {
+        self.contacts_of(x, y, range, false, f);
+    }
+
+    /// [`Profile::for_each_contact`], looking at all three teeth around x when `all_teeth`
+    /// (for the test that the near ones suffice).
+    #[inline(always)]
+    fn contacts_of(&self, x: f64, y: f64, range: f64, all_teeth: bool, mut f: impl FnMut(BaseContact)) {
         if self.is_flat() {
             if y < range {
                 f(BaseContact { nx: 0.0, ny: 1.0, s: y, tip: None, feature: 0 });
@@ -300,8 +307,8 @@ impl Profile {
         // distances, so that every contact the test of all three teeth finds is still found,
         // in the same order.
         let near = range + 1e-9 * (1.0 + self.tooth_width);
-        let first = if u < near { -1 } else { 0 };
-        let last = if self.tooth_width - u < near { 1 } else { 0 };
+        let first = if all_teeth || u < near { -1 } else { 0 };
+        let last = if all_teeth || self.tooth_width - u < near { 1 } else { 0 };
         for dk in first..=last {
             let off = dk as f64 * self.tooth_width;
             let (ux, uy) = (u - off, y);
@@ -378,6 +385,39 @@ mod tests {
 
     fn paper() -> Profile {
         Profile::new(&BaseParams::default(), 20.0)
+    }
+
+    /// Looking only at the teeth within range of a point finds the contacts (and their
+    /// order, bits and features) that looking at all three teeth around it finds: random
+    /// points near and on the profile, both orientations, upright and slanted rising faces,
+    /// the wall's and a tip grain's range, and points right at a tooth's edges.
+    #[test]
+    fn the_near_teeth_give_every_contact() {
+        let mut rng = crate::sim::rng::SplitMix64::new(11);
+        let key = |c: &BaseContact| (c.nx.to_bits(), c.ny.to_bits(), c.s.to_bits(), c.tip, c.feature);
+        let mut found = 0;
+        for (reversed, asymmetry) in [(false, 0.0), (true, 0.0), (false, 0.3), (true, 0.6)] {
+            let p = Profile::new(&BaseParams { reversed, asymmetry, ..BaseParams::default() }, 20.0);
+            let w = p.tooth_width;
+            for i in 0..200_000 {
+                let x = if i % 10 == 0 {
+                    // At a tooth edge, give or take a few ulp and the range.
+                    let k = (rng.uniform() * 16.0).floor() - 8.0;
+                    k * w + [-0.4, 0.0, 0.4][i % 3] + (rng.uniform() - 0.5) * 1e-14
+                } else {
+                    (rng.uniform() - 0.5) * 20.0
+                };
+                let y = rng.uniform() * (p.height + 0.6) - 0.1;
+                for range in [0.2, 0.4] {
+                    let (mut near, mut all) = (Vec::new(), Vec::new());
+                    p.contacts_of(x, y, range, false, |c| near.push(key(&c)));
+                    p.contacts_of(x, y, range, true, |c| all.push(key(&c)));
+                    assert_eq!(near, all, "x {x}, y {y}, range {range}, reversed {reversed}, asymmetry {asymmetry}");
+                    found += near.len();
+                }
+            }
+        }
+        assert!(found > 100_000, "only {found} contacts tested");
     }
 
     #[test]
