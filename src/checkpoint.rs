@@ -29,7 +29,10 @@ use crate::sim::World;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-pub const FORMAT_VERSION: u32 = 2;
+/// 3 since d729cca: a small mixture's grains are numbered by species after the drop, and the
+/// world of a checkpoint is rebuilt from its scene in that numbering (`World::load_state`), so
+/// the grain arrays of a format-2 file (numbered in drop order) would land on other grains.
+pub const FORMAT_VERSION: u32 = 3;
 const MAGIC: &[u8; 8] = b"GRCKPT\r\n";
 /// The file name inside the output directory.
 pub const FILE_NAME: &str = "checkpoint";
