@@ -243,7 +243,7 @@ impl Profile {
             return BaseContact { nx: 0.0, ny: 1.0, s: y, tip: None, feature: 0 };
         }
         let (k0, u) = self.local(x);
-        let inside = y < self.surface(x);
+        let inside = y < self.surface_at(u);
         let mut best = BaseContact { nx: 0.0, ny: 1.0, s: f64::INFINITY, tip: None, feature: 0 };
         for dk in -1..=1 {
             let off = dk as f64 * self.tooth_width;
