@@ -9,6 +9,7 @@ pub mod init;
 pub mod integrate;
 pub mod neighbors;
 mod pair_filter;
+mod pair_kernel;
 pub mod rng;
 pub mod simd;
 pub mod strip;

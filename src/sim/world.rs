@@ -321,6 +321,8 @@ pub struct World {
     remap: Remap,
     /// Scratch of the pair stage: the pairs in contact or leaving contact this step.
     pair_hits: Vec<u32>,
+    /// Scratch of the pair stage: one chunk of hits' terms (`sim::pair_kernel`).
+    pair_chunk: Box<super::pair_kernel::PairChunk>,
     /// Scratch of the monomer prediction: its blocks' motions, for the local rebuild test.
     motion_blocks: Vec<super::neighbors::Motion>,
     /// Time per stage (when `timing` is on).
@@ -440,6 +442,7 @@ impl World {
             impulse_steps: 0,
             remap: Remap::default(),
             pair_hits: Vec::new(),
+            pair_chunk: Box::default(),
             motion_blocks: Vec::new(),
             timing: false,
             times: StageTimes::default(),
@@ -1229,52 +1232,61 @@ impl World {
         // while the hits (in list order) stay in it: written back when they leave it. (Set
         // and cleared in memory, each hit's read waited for the last hit's write.)
         let (mut wi, mut word) = (usize::MAX, 0u64);
-        for &p in hits.iter() {
-            let p = p as usize;
-            if p / 64 != wi {
-                if wi != usize::MAX {
-                    active[wi] = word;
-                }
-                wi = p / 64;
-                word = active[wi];
+        // The hits a chunk at a time: their separations and relative velocities gathered,
+        // the distances and forces of the whole chunk in one vectorised loop
+        // (`sim::pair_kernel`), then the sums and events in list order as before.
+        let c = &mut *self.pair_chunk;
+        for chunk in hits.chunks(super::pair_kernel::CHUNK) {
+            for (h, &p) in chunk.iter().enumerate() {
+                let p = p as usize;
+                let (i, j) = (pi[p] as usize, pj[p] as usize);
+                assert!(i < n && j < n);
+                c.rx[h] = x[i] - x[j] + shift[p];
+                c.ry[h] = y[i] - y[j];
+                c.vx[h] = vx[i] - vx[j];
+                c.vy[h] = vy[i] - vy[j];
             }
-            let bit = 1u64 << (p % 64);
-            let (i, j) = (pi[p] as usize, pj[p] as usize);
-            assert!(i < n && j < n);
-            let rx = x[i] - x[j] + shift[p];
-            let ry = y[i] - y[j];
-            let d2 = rx * rx + ry * ry;
-            let kick = if d2 < r2 {
-                let d = d2.sqrt();
-                let (nx, ny) = (rx / d, ry / d);
-                let (vx, vy) = (vx[i] - vx[j], vy[i] - vy[j]);
-                let (fx, fy) = law.force_along(nx, ny, d, vx, vy);
-                pair_sum::<FIXED>(fxs, fys, i, j, fx, fy, &mut bad);
-                let el = law.km * (r - d);
-                let now = Mem { active: true, d, vn: vx * nx + vy * ny, damp: (fx - el * nx, fy - el * ny) };
-                // A contact that began this step: its bit set (a continuing one has it). The
-                // bit, not the memory, is asked (the same by the invariant of `pair_active`):
-                // then the memory is only written, and a wide box's step does not wait for
-                // it to come from beyond the cache.
-                debug_assert_eq!(word & bit != 0, mem[p].active);
-                let k = if word & bit != 0 {
-                    None
+            super::pair_kernel::contact_terms(c, chunk.len(), law);
+            for (h, &p) in chunk.iter().enumerate() {
+                let p = p as usize;
+                if p / 64 != wi {
+                    if wi != usize::MAX {
+                        active[wi] = word;
+                    }
+                    wi = p / 64;
+                    word = active[wi];
+                }
+                let bit = 1u64 << (p % 64);
+                let (i, j) = (pi[p] as usize, pj[p] as usize);
+                assert!(i < n && j < n);
+                let kick = if c.d2[h] < r2 {
+                    let (fx, fy) = (c.fx[h], c.fy[h]);
+                    pair_sum::<FIXED>(fxs, fys, i, j, fx, fy, &mut bad);
+                    let now = Mem { active: true, d: c.d[h], vn: c.vn[h], damp: (c.damp_x[h], c.damp_y[h]) };
+                    // A contact that began this step: its bit set (a continuing one has it).
+                    // The bit, not the memory, is asked (the same by the invariant of
+                    // `pair_active`): then the memory is only written, and a wide box's step
+                    // does not wait for it to come from beyond the cache.
+                    debug_assert_eq!(word & bit != 0, mem[p].active);
+                    let k = if word & bit != 0 {
+                        None
+                    } else {
+                        word |= bit;
+                        ce::entry(r, &now, dt)
+                    };
+                    mem[p] = now;
+                    k
                 } else {
-                    word |= bit;
-                    ce::entry(r, &now, dt)
+                    // Listed only because it was in contact: it has just left.
+                    mem[p].active = false;
+                    word &= !bit;
+                    ce::exit(r, &mem[p], dt)
                 };
-                mem[p] = now;
-                k
-            } else {
-                // Listed only because it was in contact: it has just left.
-                mem[p].active = false;
-                word &= !bit;
-                ce::exit(r, &mem[p], dt)
-            };
-            if let Some((jx, jy)) = kick {
-                pair_sum::<FIXED>(jxs, jys, i, j, jx, jy, &mut bad);
-                any = true;
-                kicked.extend([i as u32, j as u32]);
+                if let Some((jx, jy)) = kick {
+                    pair_sum::<FIXED>(jxs, jys, i, j, jx, jy, &mut bad);
+                    any = true;
+                    kicked.extend([i as u32, j as u32]);
+                }
             }
         }
         if wi != usize::MAX {
