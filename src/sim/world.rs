@@ -1723,12 +1723,100 @@ fn place_lone(g: &Grains, s: &mut Subs, g0: usize, g1: usize) {
     s.vy[s0..s1].copy_from_slice(&g.pvy[g0..g1]);
 }
 
+/// [`place_rows`] with AVX2 (and its SSE3 loads): sub-grains two to a 128-bit vector, each
+/// half of it filled with its own grain's values as they are loaded (no shuffles). Dimers:
+/// one grain per vector, its values broadcast. Trimers: two grains (six sub-grains) per three
+/// vectors, the middle one holding the first grain's last sub-grain and the second grain's
+/// first, so that its values are the two grains' side by side, loaded as they lie. The
+/// compiler's own vectorisation of `place_rows` runs across four grains and spends most of
+/// its instructions interleaving their values into sub-grain order. The same operations per
+/// sub-grain (a product, then a sum or difference, no FMA), so the same bits.
+///
+/// # Safety
+/// The processor must have AVX2 (`sim::simd::avx2`).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn place_rows_dup<const N: usize>(g: &Grains, s: &mut Subs, sn: &[f64], cs: &[f64], g0: usize, g1: usize) {
+    use std::arch::x86_64::*;
+    const { assert!(N == 2 || N == 3) };
+    let s0 = g.first[g0] as usize;
+    let ng = g1 - g0;
+    let ns = ng * N;
+    let (gx, gy, pvx, pvy, w) = (&g.x[g0..g1], &g.y[g0..g1], &g.pvx[g0..g1], &g.pvy[g0..g1], &g.pomega[g0..g1]);
+    let (sn, cs) = (&sn[g0..g1], &cs[g0..g1]);
+    let (arm, sx, sy) = (&s.arm[s0..s0 + ns], &mut s.x[s0..s0 + ns], &mut s.y[s0..s0 + ns]);
+    let (srx, sry, svx, svy) = (&mut s.rx[s0..s0 + ns], &mut s.ry[s0..s0 + ns], &mut s.vx[s0..s0 + ns], &mut s.vy[s0..s0 + ns]);
+    // Two sub-grains from sub-grain k on, their grains' values loaded by `$ld` (broadcast
+    // or two side by side) from grain i, and stored.
+    // SAFETY (of each use): i and what `$ld` reads from it lie within the grain slices, k + 1
+    // within the sub-grain slices.
+    macro_rules! pair {
+        ($k:expr, $i:expr, $ld:ident) => {{
+            let (k, i) = ($k, $i);
+            unsafe {
+                let (c, sv) = ($ld(cs.as_ptr().add(i)), $ld(sn.as_ptr().add(i)));
+                let (x, y) = ($ld(gx.as_ptr().add(i)), $ld(gy.as_ptr().add(i)));
+                let (vx, vy, om) = ($ld(pvx.as_ptr().add(i)), $ld(pvy.as_ptr().add(i)), $ld(w.as_ptr().add(i)));
+                let a = _mm_loadu_pd(arm.as_ptr().add(k));
+                let (rx, ry) = (_mm_mul_pd(a, c), _mm_mul_pd(a, sv));
+                _mm_storeu_pd(srx.as_mut_ptr().add(k), rx);
+                _mm_storeu_pd(sry.as_mut_ptr().add(k), ry);
+                _mm_storeu_pd(sx.as_mut_ptr().add(k), _mm_add_pd(x, rx));
+                _mm_storeu_pd(sy.as_mut_ptr().add(k), _mm_add_pd(y, ry));
+                _mm_storeu_pd(svx.as_mut_ptr().add(k), _mm_sub_pd(vx, _mm_mul_pd(om, ry)));
+                _mm_storeu_pd(svy.as_mut_ptr().add(k), _mm_add_pd(vy, _mm_mul_pd(om, rx)));
+            }
+        }};
+    }
+    if N == 2 {
+        for i in 0..ng {
+            pair!(2 * i, i, _mm_loaddup_pd);
+        }
+        return;
+    }
+    let mut i = 0;
+    while i + 1 < ng {
+        // Grains i and i + 1: sub-grains 3i .. 3i + 6.
+        let k = 3 * i;
+        pair!(k, i, _mm_loaddup_pd);
+        pair!(k + 2, i, _mm_loadu_pd);
+        pair!(k + 4, i + 1, _mm_loaddup_pd);
+        i += 2;
+    }
+    if i < ng {
+        // A last grain on its own: two sub-grains by a vector, the third alone.
+        let k = 3 * i;
+        pair!(k, i, _mm_loaddup_pd);
+        let q = k + 2;
+        let (a, c, sv, om) = (arm[q], cs[i], sn[i], w[i]);
+        let (rx, ry) = (a * c, a * sv);
+        srx[q] = rx;
+        sry[q] = ry;
+        sx[q] = gx[i] + rx;
+        sy[q] = gy[i] + ry;
+        svx[q] = pvx[i] - om * ry;
+        svy[q] = pvy[i] + om * rx;
+    }
+}
+
 dispatch! {
 /// The sub-grains of every species run (`Poses::runs`) from the poses (compiled for AVX2 too,
 /// `sim::simd`: the same operations, more of them per instruction where the compiler finds
-/// them).
+/// them; the dimer and trimer rows then by [`place_rows_dup`]).
 fn place_runs(g: &Grains, s: &mut Subs, sn: &[f64], cs: &[f64], runs: &[(usize, usize, usize)]) {
     for &(g0, g1, n) in runs {
+        #[cfg(target_arch = "x86_64")]
+        if n > 1 && super::simd::avx2() {
+            // SAFETY: avx2() says the processor has AVX2.
+            unsafe {
+                if n == 2 {
+                    place_rows_dup::<2>(g, s, sn, cs, g0, g1);
+                } else {
+                    place_rows_dup::<3>(g, s, sn, cs, g0, g1);
+                }
+            }
+            continue;
+        }
         match n {
             1 => place_lone(g, s, g0, g1),
             2 => place_rows::<2>(g, s, sn, cs, g0, g1),
