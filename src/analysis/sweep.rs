@@ -249,10 +249,13 @@ pub fn sweep(scenes: &[(f64, Scene)], seeds: usize, done: &(dyn Fn() + Sync)) ->
 }
 
 /// A rough cost of a run of `scene`, for the order in which parallel jobs start: sub-grains
-/// × steps, a quarter more when the grains rotate.
+/// × steps, 5% more when the grains rotate. (The rotation work was once a quarter of a
+/// dimer step; since the core's own sine and the fixed-length placement loops, the Table I
+/// rows cost 18.6–21.6 ns per sub-grain-step against 19.7 for the monomers: `ratchet bench
+/// --scenes <the eight rows> --wide '' --interleave`, docs/PERFORMANCE.md, item 5.)
 pub fn cost(scene: &Scene) -> f64 {
     let rotating = scene.species.iter().any(|s| s.n > 1 && s.count > 0);
-    scene.sub_grains() as f64 * scene.steps() as f64 * if rotating { 1.25 } else { 1.0 }
+    scene.sub_grains() as f64 * scene.steps() as f64 * if rotating { 1.05 } else { 1.0 }
 }
 
 /// `f` of every job on rayon's pool, the results in job order. The jobs start in order of
