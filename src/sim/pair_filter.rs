@@ -3,8 +3,8 @@
 //! indices in list order.
 //!
 //! Two copies of the same test: a scalar loop, and with AVX2 four pairs at a time (the
-//! positions loaded one by one into vectors, the four indices written at once and the count advanced by how many
-//! passed). Both compute d² with the same operations in the same order, that is
+//! positions loaded one by one into vectors, the four indices written at once and the count
+//! advanced by how many passed). Both compute d² with the same operations in the same order, that is
 //! (x_i − x_j + shift)² plus (y_i − y_j)², and compare it the same way (false for NaN), so
 //! they list the same pairs; `sim::simd` chooses at run time and a test compares them on
 //! random lists.
@@ -109,7 +109,7 @@ unsafe fn contacts_avx2(room: &mut [MaybeUninit<u32>], l: &List) -> usize {
     let mut m = 0usize;
     let mut p = 0usize;
     while p + 4 <= np {
-        // SAFETY: p + 4 ≤ np for the four-wide loads; gathered indices < len(x), len(y)
+        // SAFETY: p + 4 ≤ np for the four-wide loads; the loaded indices < len(x), len(y)
         // (caller); the four slots from m ≤ p end at or before p + 4 ≤ np ≤ room's length.
         unsafe {
             // The positions by scalar loads put together: on Zen 3 four gathers per four

@@ -1736,14 +1736,14 @@ fn place_lone(g: &Grains, s: &mut Subs, g0: usize, g1: usize) {
 /// The processor must have AVX2 (`sim::simd::avx2`).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn place_rows_dup<const N: usize>(g: &Grains, s: &mut Subs, sn: &[f64], cs: &[f64], g0: usize, g1: usize) {
+unsafe fn place_rows_dup<const N: usize>(g: &Grains, s: &mut Subs, sn_all: &[f64], cs_all: &[f64], g0: usize, g1: usize) {
     use std::arch::x86_64::*;
     const { assert!(N == 2 || N == 3) };
     let s0 = g.first[g0] as usize;
     let ng = g1 - g0;
     let ns = ng * N;
     let (gx, gy, pvx, pvy, w) = (&g.x[g0..g1], &g.y[g0..g1], &g.pvx[g0..g1], &g.pvy[g0..g1], &g.pomega[g0..g1]);
-    let (sn, cs) = (&sn[g0..g1], &cs[g0..g1]);
+    let (sn, cs) = (&sn_all[g0..g1], &cs_all[g0..g1]);
     let (arm, sx, sy) = (&s.arm[s0..s0 + ns], &mut s.x[s0..s0 + ns], &mut s.y[s0..s0 + ns]);
     let (srx, sry, svx, svy) = (&mut s.rx[s0..s0 + ns], &mut s.ry[s0..s0 + ns], &mut s.vx[s0..s0 + ns], &mut s.vy[s0..s0 + ns]);
     // Two sub-grains from sub-grain k on, their grains' values loaded by `$ld` (broadcast
@@ -1784,18 +1784,8 @@ unsafe fn place_rows_dup<const N: usize>(g: &Grains, s: &mut Subs, sn: &[f64], c
         i += 2;
     }
     if i < ng {
-        // A last grain on its own: two sub-grains by a vector, the third alone.
-        let k = 3 * i;
-        pair!(k, i, _mm_loaddup_pd);
-        let q = k + 2;
-        let (a, c, sv, om) = (arm[q], cs[i], sn[i], w[i]);
-        let (rx, ry) = (a * c, a * sv);
-        srx[q] = rx;
-        sry[q] = ry;
-        sx[q] = gx[i] + rx;
-        sy[q] = gy[i] + ry;
-        svx[q] = pvx[i] - om * ry;
-        svy[q] = pvy[i] + om * rx;
+        // A last grain on its own, by the loop this one stands in for.
+        place_rows::<N>(g, s, sn_all, cs_all, g0 + i, g1);
     }
 }
 
