@@ -305,8 +305,10 @@ fn ratchet_events_prints_the_csv_that_run_writes() {
 
 #[test]
 fn recording_options_are_checked_with_one_line_errors() {
+    // Every refused run is given an output directory, which it must not make.
+    let never = std::env::temp_dir().join(format!("ratchet-bad-out-{}", std::process::id()));
     let bad = |args: &[&str], needles: &[&str]| {
-        let o = Command::new(env!("CARGO_BIN_EXE_ratchet")).args(args).output().unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_ratchet")).args(args).arg("--out").arg(&never).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
         assert_eq!(err.trim_end().lines().count(), 1, "{err}");
@@ -327,6 +329,7 @@ fn recording_options_are_checked_with_one_line_errors() {
     bad(&["run", "--quiet", "--every", "10"], &["--every", "only with --rrd"]);
     bad(&["run", "--quiet", "--window", "1..2"], &["--window", "only with --rrd"]);
     assert!(!std::path::Path::new(rrd).exists());
+    assert!(!never.exists(), "a refused run made {}", never.display());
 }
 
 #[cfg(not(feature = "rerun"))]

@@ -202,7 +202,6 @@ pub fn execute(a: RunArgs) -> Result<()> {
         (None, Some(ck)) => ck.parent().filter(|d| !d.as_os_str().is_empty()).map_or_else(|| PathBuf::from("."), Path::to_path_buf),
         (None, None) => PathBuf::from("out").join(&scene.name),
     };
-    std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;
     let summary_path = out.join("summary.json");
     let blocks_path = out.join("blocks.csv");
     let events_path = out.join("events.csv");
@@ -222,6 +221,8 @@ pub fn execute(a: RunArgs) -> Result<()> {
         ..RunArgs::default()
     };
     let mut extras = super::record::Extras::new(&observer_args, &scene)?;
+    // (After the recording options are checked: a refused run leaves no output directory.)
+    std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;
     let start = Instant::now();
     let prior_wall = resumed.as_ref().map_or(0.0, |ck| ck.wall_seconds);
     // Never leave the outputs of an earlier run beside this one.
