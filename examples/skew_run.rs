@@ -9,7 +9,10 @@
 //! ```text
 //! cargo run --release --example skew_run -- [n,n,...] [steps] [settle steps] [samples]
 //! ```
-//! (defaults: n = 1000, 10000, 100000; 1024 steps; 2000 steps of settling; 3 samples.) With the
+//! (defaults: n = 1000, 10000, 100000; 1024 steps; 20 000 steps of settling, the 100 time units
+//! of `ratchet bench`; 3 samples. Until the seventeenth session the default was 2000 steps: a
+//! wide pile is then still bouncing, with half a settled pile's contacts, and at 10⁵ sub-grains
+//! both steps cost a third to a half less than on a settled pile, `examples/settled_scaling.rs`.) With the
 //! environment variable `SKEW_ONLY` set, only the skewed samples are run (for a profile). With
 //! `SKEW_KS=8,16` (say), one skewed row per number of steps per wavefront (`World::skew_k`),
 //! their samples alternated with each other's and the plain ones; with `SKEW_SKINS=0.2,0.25`,
@@ -24,7 +27,7 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let ns: Vec<usize> = args.first().map_or(vec![1000, 10000, 100000], |a| a.split(',').map(|v| v.parse().expect("n")).collect());
     let steps: u64 = args.get(1).map_or(1024, |a| a.parse().expect("steps"));
-    let settle: u64 = args.get(2).map_or(2000, |a| a.parse().expect("settle"));
+    let settle: u64 = args.get(2).map_or(20_000, |a| a.parse().expect("settle"));
     let samples: usize = args.get(3).map_or(3, |a| a.parse().expect("samples"));
     let ks: Option<Vec<usize>> = std::env::var("SKEW_KS")
         .ok()

@@ -636,6 +636,12 @@ impl World {
         }
     }
 
+    /// Listed pairs in contact at the last step (their memories active): with
+    /// [`World::near_base_count`], a check that two piles are in the same state of settling.
+    pub fn pair_contacts(&self) -> usize {
+        self.pair_mem.iter().filter(|m| m.active).count()
+    }
+
     /// Sub-grains tested against the base until the next neighbour-list build (those within
     /// reach of the profile at any drive phase).
     pub fn near_base_count(&self) -> usize {

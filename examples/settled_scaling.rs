@@ -1,0 +1,93 @@
+//! Cost per sub-grain-step against N on settled wide piles (issue 6, item 3), every sample of
+//! every row alternated with the others' in one process, so that a machine whose speed drifts
+//! in spells (docs/PERFORMANCE.md, the Zen 3 VM) falls on all rows alike.
+//!
+//! ```text
+//! cargo run --release --example settled_scaling -- [rows] [sub-grain-steps per sample] [samples]
+//! ```
+//! A row is `N` (the world's default: time-skewed windows from `SKEW_FROM` sub-grains),
+//! `N:plain` (the plain step) or `N:skew` (windows wherever the scene is order-free, from 4096
+//! sub-grains); defaults `1000,5000:plain,5000:skew,20000:plain,20000:skew,100000:plain,100000`,
+//! 4·10⁷ sub-grain-steps per sample (rounded down to whole wrap periods of 256 steps, at least
+//! one, so that every row has the same share of wrap steps), 5 samples. Each pile first runs
+//! `SETTLE` steps from its drop by the plain step (default 20 000, the 100 time units of
+//! `ratchet bench`'s `--settle`); with `CACHE=dir`, settled states are kept there as checkpoint
+//! payloads and read back by later runs. A pile 2000 steps from its drop is still bouncing:
+//! half the contacts of a settled one, and at 10⁵ sub-grains a third to a half cheaper per step,
+//! so short settling understates a wide box's cost. Prints per row the contacts and near-base
+//! sub-grains per sub-grain (the same for settled piles at every N), then the fastest and the
+//! median sample in ns per sub-grain-step.
+
+use grain_ratchet::World;
+use grain_ratchet::perf::wide_scene;
+use grain_ratchet::persist::{Dec, Enc};
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let rows: Vec<(usize, &str)> = args
+        .first()
+        .map_or("1000,5000:plain,5000:skew,20000:plain,20000:skew,100000:plain,100000", |a| a.as_str())
+        .split(',')
+        .map(|r| {
+            let (n, way) = r.split_once(':').unwrap_or((r, "default"));
+            let n: usize = n.trim().parse().ok().filter(|&n| n >= 2).expect("rows: N, N:plain or N:skew with N ≥ 2");
+            assert!(matches!(way, "default" | "plain" | "skew"), "rows: the way is plain or skew, not {way}");
+            (n, way)
+        })
+        .collect();
+    let work: f64 = args.get(1).map_or(4e7, |a| a.parse().ok().filter(|&v: &f64| v > 0.0).expect("sub-grain-steps per sample > 0"));
+    let samples: usize = args.get(2).map_or(5, |a| a.parse().ok().filter(|&v| v >= 1).expect("samples ≥ 1"));
+    let settle: u64 = std::env::var("SETTLE").map_or(20_000, |v| v.parse().expect("SETTLE: steps"));
+    let cache = std::env::var("CACHE").ok();
+    let mut worlds = Vec::new();
+    for &(n, way) in &rows {
+        let scene = wide_scene(n).expect("scene");
+        let path = cache.as_ref().map(|d| format!("{d}/wide-{n}-settled-{settle}.bin"));
+        let cached = path.as_ref().and_then(|p| std::fs::read(p).ok());
+        let mut w = match cached {
+            Some(bytes) => World::load_state(&scene, &mut Dec::new(&bytes)).expect("a cached state of this scene"),
+            None => {
+                let mut w = World::new(&scene).expect("world");
+                w.skew_allowed = false;
+                w.run(settle).expect("settle");
+                if let Some(p) = &path {
+                    let mut e = Enc::new();
+                    w.save_state(&mut e);
+                    std::fs::write(p, &e.buf).expect("write the cached state");
+                }
+                w
+            }
+        };
+        match way {
+            "plain" => w.skew_allowed = false,
+            "skew" => w.skew_allowed = true,
+            _ => w.skew_allowed = World::new(&scene).expect("world").skew_allowed,
+        }
+        eprintln!("settled wide-{n} ({way})");
+        worlds.push(w);
+    }
+    let mut times = vec![Vec::new(); rows.len()];
+    for _ in 0..samples {
+        for (r, &(n, _)) in rows.iter().enumerate() {
+            let steps = ((work / n as f64) as u64 / 256).max(1) * 256;
+            let mut v = worlds[r].clone();
+            let t = Instant::now();
+            v.run(steps).expect("run");
+            times[r].push(t.elapsed().as_secs_f64() * 1e9 / (steps as f64 * n as f64));
+        }
+    }
+    println!("{:>8} {:>8} {:>14} {:>14} {:>12} {:>12}", "subs", "way", "contacts/sub", "near/sub", "fastest ns", "median ns");
+    for (r, &(n, way)) in rows.iter().enumerate() {
+        let w = &worlds[r];
+        let t = &mut times[r];
+        t.sort_by(f64::total_cmp);
+        println!(
+            "{n:>8} {way:>8} {:>14.3} {:>14.3} {:>12.2} {:>12.2}",
+            w.pair_contacts() as f64 / n as f64,
+            w.near_base_count() as f64 / n as f64,
+            t[0],
+            t[t.len() / 2]
+        );
+    }
+}
