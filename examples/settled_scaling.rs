@@ -40,31 +40,44 @@ fn main() {
     let samples: usize = args.get(2).map_or(5, |a| a.parse().ok().filter(|&v| v >= 1).expect("samples ≥ 1"));
     let settle: u64 = std::env::var("SETTLE").map_or(20_000, |v| v.parse().expect("SETTLE: steps"));
     let cache = std::env::var("CACHE").ok();
+    // Each N settled (or read from the cache) once, with the world's own default for windows;
+    // its rows are copies of it.
+    let mut settled: Vec<(usize, World, bool)> = Vec::new();
     let mut worlds = Vec::new();
     for &(n, way) in &rows {
-        let scene = wide_scene(n).expect("scene");
-        let path = cache.as_ref().map(|d| format!("{d}/wide-{n}-settled-{settle}.bin"));
-        let cached = path.as_ref().and_then(|p| std::fs::read(p).ok());
-        let mut w = match cached {
-            Some(bytes) => World::load_state(&scene, &mut Dec::new(&bytes)).expect("a cached state of this scene"),
-            None => {
-                let mut w = World::new(&scene).expect("world");
-                w.skew_allowed = false;
-                w.run(settle).expect("settle");
-                if let Some(p) = &path {
-                    let mut e = Enc::new();
-                    w.save_state(&mut e);
-                    std::fs::write(p, &e.buf).expect("write the cached state");
+        if !settled.iter().any(|e| e.0 == n) {
+            let scene = wide_scene(n).expect("scene");
+            let path = cache.as_ref().map(|d| format!("{d}/wide-{n}-settled-{settle}.bin"));
+            let cached = path.as_ref().and_then(|p| std::fs::read(p).ok());
+            let (w, default) = match cached {
+                Some(bytes) => {
+                    let w = World::load_state(&scene, &mut Dec::new(&bytes)).expect("a cached state of this scene");
+                    let d = w.skew_allowed;
+                    (w, d)
                 }
-                w
-            }
-        };
-        match way {
-            "plain" => w.skew_allowed = false,
-            "skew" => w.skew_allowed = true,
-            _ => w.skew_allowed = World::new(&scene).expect("world").skew_allowed,
+                None => {
+                    let mut w = World::new(&scene).expect("world");
+                    let d = w.skew_allowed;
+                    w.skew_allowed = false;
+                    w.run(settle).expect("settle");
+                    if let Some(p) = &path {
+                        let mut e = Enc::new();
+                        w.save_state(&mut e);
+                        std::fs::write(p, &e.buf).expect("write the cached state");
+                    }
+                    (w, d)
+                }
+            };
+            eprintln!("settled wide-{n}");
+            settled.push((n, w, default));
         }
-        eprintln!("settled wide-{n} ({way})");
+        let (_, base, default) = settled.iter().find(|e| e.0 == n).expect("settled above");
+        let mut w = base.clone();
+        w.skew_allowed = match way {
+            "plain" => false,
+            "skew" => true,
+            _ => *default,
+        };
         worlds.push(w);
     }
     let mut times = vec![Vec::new(); rows.len()];

@@ -11,9 +11,9 @@
 //! ```
 //! (defaults: n = 1000, 10000, 100000; 1024 steps; 20 000 steps of settling, the 100 time units
 //! of `ratchet bench`; 3 samples. Until the seventeenth session the default was 2000 steps: a
-//! wide pile is then still bouncing, with half a settled pile's contacts, and at 10⁵ sub-grains
-//! both steps cost a third to a half less than on a settled pile, `examples/settled_scaling.rs`.) With the
-//! environment variable `SKEW_ONLY` set, only the skewed samples are run (for a profile). With
+//! wide pile is then still bouncing, with half a settled pile's contacts, and at 10⁵
+//! sub-grains both steps cost a third to a half less than on a settled pile,
+//! `examples/settled_scaling.rs`.) With the environment variable `SKEW_ONLY` set, only the skewed samples are run (for a profile). With
 //! `SKEW_KS=8,16` (say), one skewed row per number of steps per wavefront (`World::skew_k`),
 //! their samples alternated with each other's and the plain ones; with `SKEW_SKINS=0.2,0.25`,
 //! likewise one per skin of the block lists (`World::skew_skin`; every K with every skin).
