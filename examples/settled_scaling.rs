@@ -40,6 +40,7 @@ fn main() {
     let samples: usize = args.get(2).map_or(5, |a| a.parse().ok().filter(|&v| v >= 1).expect("samples ≥ 1"));
     let settle: u64 = std::env::var("SETTLE").map_or(20_000, |v| v.parse().expect("SETTLE: steps"));
     let cache = std::env::var("CACHE").ok();
+    let warm: u64 = std::env::var("WARM").map_or(0, |v| v.parse().expect("WARM: steps"));
     // Each N settled (or read from the cache) once, with the world's own default for windows;
     // its rows are copies of it.
     let mut settled: Vec<(usize, World, bool)> = Vec::new();
@@ -85,6 +86,7 @@ fn main() {
         for (r, &(n, _)) in rows.iter().enumerate() {
             let steps = ((work / n as f64) as u64 / 256).max(1) * 256;
             let mut v = worlds[r].clone();
+            v.run(warm).expect("warm-up");
             let t = Instant::now();
             v.run(steps).expect("run");
             times[r].push(t.elapsed().as_secs_f64() * 1e9 / (steps as f64 * n as f64));

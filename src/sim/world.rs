@@ -58,6 +58,26 @@ pub struct Grains {
 }
 
 impl Grains {
+    /// `self` made a copy of `o`, in the storage `self` already has (no allocation once it has
+    /// grown: a time-skewed window saves its start this way, and a wide box's fresh copy cost
+    /// page faults). Every field is named, so a new one cannot be missed.
+    pub(crate) fn copy_from(&mut self, o: &Grains) {
+        let Grains {
+            n, species, first, x, y, theta, vx, vy, omega, pvx, pvy, pomega, ax, ay, alpha, fx, fy, torque, mass, inv_mass,
+            inv_inertia, point_inertia, image,
+        } = self;
+        n.clone_from(&o.n);
+        species.clone_from(&o.species);
+        first.clone_from(&o.first);
+        for (v, w) in [
+            (x, &o.x), (y, &o.y), (theta, &o.theta), (vx, &o.vx), (vy, &o.vy), (omega, &o.omega), (pvx, &o.pvx), (pvy, &o.pvy),
+            (pomega, &o.pomega), (ax, &o.ax), (ay, &o.ay), (alpha, &o.alpha), (fx, &o.fx), (fy, &o.fy), (torque, &o.torque),
+            (mass, &o.mass), (inv_mass, &o.inv_mass), (inv_inertia, &o.inv_inertia), (point_inertia, &o.point_inertia),
+        ] {
+            v.clone_from(w);
+        }
+        image.clone_from(&o.image);
+    }
     pub fn len(&self) -> usize {
         self.x.len()
     }
@@ -98,6 +118,17 @@ pub struct Subs {
 }
 
 impl Subs {
+    /// [`Grains::copy_from`] for the sub-grains.
+    pub(crate) fn copy_from(&mut self, o: &Subs) {
+        let Subs { x, y, vx, vy, fx, fy, rx, ry, arm, grain, jx, jy, tq } = self;
+        for (v, w) in [
+            (x, &o.x), (y, &o.y), (vx, &o.vx), (vy, &o.vy), (fx, &o.fx), (fy, &o.fy), (rx, &o.rx), (ry, &o.ry), (arm, &o.arm),
+            (jx, &o.jx), (jy, &o.jy), (tq, &o.tq),
+        ] {
+            v.clone_from(w);
+        }
+        grain.clone_from(&o.grain);
+    }
     pub fn len(&self) -> usize {
         self.x.len()
     }
@@ -558,7 +589,10 @@ impl World {
             if jx == 0.0 && jy == 0.0 {
                 continue;
             }
-            kick_grain(g, s, k, jx, jy);
+            match self.lean {
+                Some((_, inv)) => kick_monomer(g, k, jx, jy, inv),
+                None => kick_grain(g, s, k, jx, jy),
+            }
         }
         self.clear_impulses();
     }
@@ -1933,6 +1967,17 @@ fn kick_grain(g: &mut Grains, s: &Subs, k: usize, jx: f64, jy: f64) {
     g.vx[gi] += jx * g.inv_mass[gi];
     g.vy[gi] += jy * g.inv_mass[gi];
     g.omega[gi] += (s.rx[k] * jy - s.ry[k] * jx) * g.inv_inertia[gi];
+}
+
+/// [`kick_grain`] for a lean world's monomer k (grain k, of inverse mass `inv`): the same
+/// velocities to the bit. Its ω is left as it is, where `kick_grain` adds (r × j)·(1/I) =
+/// ±0 to it, which changes no ω but −0 (to +0); no monomer's ω is −0 unless set so by hand.
+/// It reads two arrays instead of eight: in a time-skewed window, whose kernels read none of
+/// the other six, this was a fifth of the corrector's time at 10⁵ sub-grains.
+#[inline(always)]
+fn kick_monomer(g: &mut Grains, k: usize, jx: f64, jy: f64, inv: f64) {
+    g.vx[k] += jx * inv;
+    g.vy[k] += jy * inv;
 }
 
 /// FNV-1a, 64 bit.

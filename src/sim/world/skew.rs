@@ -145,6 +145,8 @@ pub(crate) struct Skew {
     kick: Vec<bool>,
     /// The window's numbering: its index p is the scene's `order[p]`.
     order: Vec<u32>,
+    /// Storage reused from window to window.
+    buf: Buffers,
     notes: Vec<Note>,
     /// A block left its range, or a backstop was hit: the window is undone.
     undo: bool,
@@ -227,10 +229,37 @@ fn fit_slots(v: &mut Vec<BaseSlot>, n: usize) {
     v.resize(n, BaseSlot::default());
 }
 
-/// `v` in the order `order` (new index p holds old entry `order[p]`).
-fn gather<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+/// `v` in the order `order` (new index p holds old entry `order[p]`), through `scratch`
+/// (which then holds `v`'s old storage: no allocation once both have grown).
+fn gather<T: Copy>(v: &mut Vec<T>, order: &[u32], scratch: &mut Vec<T>) {
     if v.len() == order.len() {
-        *v = order.iter().map(|&o| v[o as usize]).collect();
+        scratch.clear();
+        scratch.extend(order.iter().map(|&o| v[o as usize]));
+        std::mem::swap(v, scratch);
+    }
+}
+
+/// Storage a window reuses from one window to the next: its saved start, the renumbering's
+/// keys and scratch. At 10⁵ sub-grains each of these arrays is fresh memory from the system
+/// (hundreds of kB to MB each), whose page faults cost 9% of a skewed run
+/// (docs/PERFORMANCE.md, eighteenth session). A world's clone starts without them.
+#[derive(Debug, Default)]
+pub(crate) struct Buffers {
+    saved: Option<(Grains, Subs)>,
+    keyed: Vec<(f64, u32)>,
+    order: Vec<u32>,
+    inv: Vec<u32>,
+    f: Vec<f64>,
+    b: Vec<u8>,
+    i: Vec<i64>,
+    u: Vec<u32>,
+    slots: Vec<BaseSlot>,
+    idx: Vec<(u32, u32)>,
+}
+
+impl Clone for Buffers {
+    fn clone(&self) -> Self {
+        Buffers::default()
     }
 }
 
@@ -238,35 +267,35 @@ impl World {
     /// Renumber the (monomer) grains and sub-grains so that new index p is old index
     /// `order[p]` (`inv` the inverse of `order`), lists and references with them
     /// ([`World::renumber_lists`]).
-    fn renumber(&mut self, order: &[u32], inv: &[u32]) {
+    fn renumber(&mut self, order: &[u32], inv: &[u32], re: &mut Buffers) {
         let g = &mut self.grains;
-        gather(&mut g.n, order);
-        gather(&mut g.species, order);
+        gather(&mut g.n, order, &mut re.b);
+        gather(&mut g.species, order, &mut re.b);
         for v in [&mut g.x, &mut g.y, &mut g.theta, &mut g.vx, &mut g.vy, &mut g.omega, &mut g.pvx, &mut g.pvy, &mut g.pomega] {
-            gather(v, order);
+            gather(v, order, &mut re.f);
         }
         for v in [&mut g.ax, &mut g.ay, &mut g.alpha, &mut g.fx, &mut g.fy, &mut g.torque, &mut g.mass, &mut g.inv_mass] {
-            gather(v, order);
+            gather(v, order, &mut re.f);
         }
-        gather(&mut g.inv_inertia, order);
-        gather(&mut g.point_inertia, order);
-        gather(&mut g.image, order);
+        gather(&mut g.inv_inertia, order, &mut re.f);
+        gather(&mut g.point_inertia, order, &mut re.f);
+        gather(&mut g.image, order, &mut re.i);
         let s = &mut self.subs;
         for v in [&mut s.x, &mut s.y, &mut s.vx, &mut s.vy, &mut s.fx, &mut s.fy, &mut s.rx, &mut s.ry, &mut s.arm, &mut s.jx, &mut s.jy, &mut s.tq] {
-            gather(v, order);
+            gather(v, order, &mut re.f);
         }
         // Monomers: grain k is sub-grain k, in either numbering.
-        self.renumber_lists(order, inv);
+        self.renumber_lists(order, inv, re);
     }
 
     /// [`World::renumber`] for the pair and near-base lists and the rebuild test's
     /// references alone. A pair whose two indices change order is turned round: its shift and
     /// the damping part of its memory change sign, which the pair arithmetic does exactly, so
     /// the same bits follow (and renumbering back gives the lists back to the bit).
-    fn renumber_lists(&mut self, order: &[u32], inv: &[u32]) {
+    fn renumber_lists(&mut self, order: &[u32], inv: &[u32], re: &mut Buffers) {
         let nl = &mut self.neighbors;
         for v in [&mut nl.x_ref, &mut nl.y_ref, &mut nl.floor] {
-            gather(v, order);
+            gather(v, order, &mut re.f);
         }
         for p in 0..nl.i.len() {
             let (a, b) = (inv[nl.i[p] as usize], inv[nl.j[p] as usize]);
@@ -280,12 +309,19 @@ impl World {
             }
         }
         nl.seal();
-        let mut near: Vec<(u32, BaseSlot, u8)> =
-            self.near_base.iter().enumerate().map(|(q, &k)| (inv[k as usize], self.base_mem[q], self.base_mem_n[q])).collect();
-        near.sort_unstable_by_key(|e| e.0);
-        self.near_base = near.iter().map(|e| e.0).collect();
-        self.base_mem = near.iter().map(|e| e.1).collect();
-        self.base_mem_n = near.iter().map(|e| e.2).collect();
+        // The near-base list in the new numbering's order, its slots and counts with it
+        // (new indices are distinct: the unstable sort's order is the only one).
+        re.idx.clear();
+        re.idx.extend(self.near_base.iter().enumerate().map(|(q, &k)| (inv[k as usize], q as u32)));
+        re.idx.sort_unstable_by_key(|e| e.0);
+        re.u.clear();
+        re.u.extend(re.idx.iter().map(|e| e.0));
+        std::mem::swap(&mut self.near_base, &mut re.u);
+        re.u.clear();
+        re.u.extend(re.idx.iter().map(|e| e.1));
+        assert_eq!((self.base_mem.len(), self.base_mem_n.len()), (re.u.len(), re.u.len()), "a slot per near-base sub-grain");
+        gather(&mut self.base_mem, &re.u, &mut re.slots);
+        gather(&mut self.base_mem_n, &re.u, &mut re.b);
     }
 
     /// Whether `run` may take this world's steps by windows of time-skewed steps: an
@@ -347,7 +383,12 @@ impl World {
     /// the blocks' joined, without references: the next step must be a wrap step.
     fn skewed_window(&mut self, l: u64, rebuild: bool) -> Result<()> {
         let began = std::time::Instant::now();
-        let saved = (self.grains.clone(), self.subs.clone());
+        let mut sk = std::mem::take(&mut self.skew);
+        // (The window's storage is reused from the last one: see `Buffers`.)
+        let mut re = std::mem::take(&mut sk.buf);
+        let mut saved = re.saved.take().unwrap_or_default();
+        saved.0.copy_from(&self.grains);
+        saved.1.copy_from(&self.subs);
         let start = self.step;
         // Lean steps (see `World::grain_mirrors`).
         self.mirrors_stale = true;
@@ -356,20 +397,28 @@ impl World {
         // (Each key computed once, not per comparison: a rem_euclid is a libm fmod. Keys and
         // indices together are distinct, so the unstable sort's order is the only one.)
         let width = self.width();
-        let mut keyed: Vec<(f64, u32)> = self.subs.x.iter().enumerate().map(|(k, &x)| (x.rem_euclid(width), k as u32)).collect();
+        let keyed = &mut re.keyed;
+        keyed.clear();
+        keyed.extend(self.subs.x.iter().enumerate().map(|(k, &x)| (x.rem_euclid(width), k as u32)));
         keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let order: Vec<u32> = keyed.iter().map(|e| e.1).collect();
-        let mut inv = vec![0u32; order.len()];
+        let mut order = std::mem::take(&mut re.order);
+        order.clear();
+        order.extend(keyed.iter().map(|e| e.1));
+        let mut inv = std::mem::take(&mut re.inv);
+        inv.clear();
+        inv.resize(order.len(), 0);
         for (p, &o) in order.iter().enumerate() {
             inv[o as usize] = p as u32;
         }
-        self.renumber(&order, &inv);
-        let mut sk = std::mem::take(&mut self.skew);
+        self.renumber(&order, &inv, &mut re);
         sk.order.clone_from(&order);
         // Undone: the grains as saved; the lists, which a window only reads, numbered back.
-        let undo = |w: &mut World, sk: Skew, saved: (Grains, Subs)| -> Result<()> {
-            (w.grains, w.subs) = saved;
-            w.renumber_lists(&inv, &order);
+        let undo = |w: &mut World, mut sk: Skew, mut re: Buffers, mut saved: (Grains, Subs), order: Vec<u32>, inv: Vec<u32>| -> Result<()> {
+            std::mem::swap(&mut w.grains, &mut saved.0);
+            std::mem::swap(&mut w.subs, &mut saved.1);
+            w.renumber_lists(&inv, &order, &mut re);
+            (re.saved, re.order, re.inv) = (Some(saved), order, inv);
+            sk.buf = re;
             w.kicked.clear();
             w.impulses = false;
             w.fixed_overflow = false;
@@ -383,7 +432,7 @@ impl World {
         };
         if !self.skew_begin(&mut sk, l as usize) {
             sk.fallbacks += 1;
-            return undo(self, sk, saved);
+            return undo(self, sk, re, saved, order, inv);
         }
         let waves = std::time::Instant::now();
         let mut done = 0;
@@ -397,7 +446,7 @@ impl World {
             // Back to the window's start, global lists and all; the plain step instead.
             sk.builds = 0;
             sk.fallbacks += 1;
-            return undo(self, sk, saved);
+            return undo(self, sk, re, saved, order, inv);
         }
         // Blow-ups, at their first step.
         for (t, note) in sk.notes.iter().enumerate() {
@@ -405,7 +454,7 @@ impl World {
             if note.overflow || note.bad.is_some() || note.min_s < -self.leak_depth {
                 // Back in the scene's numbering, with the lists as the window found them (the
                 // positions are the window's).
-                self.renumber(&inv, &order);
+                self.renumber(&inv, &order, &mut re);
                 self.step = at;
                 self.min_base_distance = note.min_s;
                 self.deepest_sub = order[note.deepest as usize];
@@ -416,6 +465,8 @@ impl World {
                 } else {
                     self.blow_up_leak()
                 };
+                (re.saved, re.order, re.inv) = (Some(saved), order, inv);
+                sk.buf = re;
                 self.skew = sk;
                 return Err(e);
             }
@@ -430,7 +481,9 @@ impl World {
         sk.builds = 0;
         sk.windows += 1;
         self.skew_join(&mut sk);
-        self.renumber(&inv, &order);
+        self.renumber(&inv, &order, &mut re);
+        (re.saved, re.order, re.inv) = (Some(saved), order, inv);
+        sk.buf = re;
         let done = if rebuild {
             let wrap = self.wraps_at(self.step);
             self.rebuild_neighbors(self.drive_now().y, wrap, false)
@@ -853,7 +906,7 @@ impl World {
             if jx == 0.0 && jy == 0.0 {
                 continue;
             }
-            kick_grain(g, s, k, jx, jy);
+            kick_monomer(g, k, jx, jy, inv);
         }
     }
 }
