@@ -6,15 +6,18 @@
 //! cargo run --release --example settled_scaling -- [rows] [sub-grain-steps per sample] [samples]
 //! ```
 //! A row is `N` (the world's default: time-skewed windows from `SKEW_FROM` sub-grains),
-//! `N:plain` (the plain step) or `N:skew` (windows wherever the scene is order-free, from 4096
-//! sub-grains); defaults `1000,5000:plain,5000:skew,20000:plain,20000:skew,100000:plain,100000`,
+//! `N:plain` (the plain step), `N:skew` (windows wherever the scene is order-free, from 4096
+//! sub-grains), `N:kK` or `N:sSKIN` (windows of wavefronts of K steps, or block lists of that
+//! skin); defaults `1000,5000:plain,5000:skew,20000:plain,20000:skew,100000:plain,100000`,
 //! 4·10⁷ sub-grain-steps per sample (rounded down to whole wrap periods of 256 steps, at least
 //! one, so that every row has the same share of wrap steps), 5 samples. Each pile first runs
 //! `SETTLE` steps from its drop by the plain step (default 20 000, the 100 time units of
 //! `ratchet bench`'s `--settle`); with `CACHE=dir`, settled states are kept there as checkpoint
 //! payloads and read back by later runs. A pile 2000 steps from its drop is still bouncing:
 //! half the contacts of a settled one, and at 10⁵ sub-grains a third to a half cheaper per step,
-//! so short settling understates a wide box's cost. Prints per row the contacts and near-base
+//! so short settling understates a wide box's cost. `WARM=steps` runs that many untimed steps
+//! before each timed sample (default 0): a sample's first window pays for its storage (page
+//! faults), which a long run pays once. Prints per row the contacts and near-base
 //! sub-grains per sub-grain (the same for settled piles at every N), then the fastest and the
 //! median sample in ns per sub-grain-step.
 
@@ -32,7 +35,8 @@ fn main() {
         .map(|r| {
             let (n, way) = r.split_once(':').unwrap_or((r, "default"));
             let n: usize = n.trim().parse().ok().filter(|&n| n >= 2).expect("rows: N, N:plain or N:skew with N ≥ 2");
-            assert!(matches!(way, "default" | "plain" | "skew"), "rows: the way is plain or skew, not {way}");
+            let tuned = |p: &str| way.strip_prefix(p).is_some_and(|v| v.parse::<f64>().is_ok_and(|v| v > 0.0));
+            assert!(matches!(way, "default" | "plain" | "skew") || tuned("k") || tuned("s"), "rows: the way is plain, skew, kK or sSKIN, not {way}");
             (n, way)
         })
         .collect();
@@ -76,33 +80,47 @@ fn main() {
         let mut w = base.clone();
         w.skew_allowed = match way {
             "plain" => false,
-            "skew" => true,
-            _ => *default,
+            "default" => *default,
+            _ => true,
         };
+        if let Some(k) = way.strip_prefix('k') {
+            w.skew_k = k.parse().expect("kK: K a whole number of steps");
+        }
+        if let Some(skin) = way.strip_prefix('s') {
+            w.skew_skin = skin.parse().expect("sSKIN: a skin");
+        }
         worlds.push(w);
     }
     let mut times = vec![Vec::new(); rows.len()];
+    // Time-skewed windows taken and fallen back to the plain step, in the timed steps.
+    let mut windows = vec![(0u64, 0u64); rows.len()];
     for _ in 0..samples {
         for (r, &(n, _)) in rows.iter().enumerate() {
             let steps = ((work / n as f64) as u64 / 256).max(1) * 256;
             let mut v = worlds[r].clone();
             v.run(warm).expect("warm-up");
+            let before = v.skew_windows();
             let t = Instant::now();
             v.run(steps).expect("run");
             times[r].push(t.elapsed().as_secs_f64() * 1e9 / (steps as f64 * n as f64));
+            let after = v.skew_windows();
+            windows[r].0 += after.0 - before.0;
+            windows[r].1 += after.1 - before.1;
         }
     }
-    println!("{:>8} {:>8} {:>14} {:>14} {:>12} {:>12}", "subs", "way", "contacts/sub", "near/sub", "fastest ns", "median ns");
+    println!("{:>8} {:>8} {:>14} {:>14} {:>12} {:>12} {:>9} {:>9}", "subs", "way", "contacts/sub", "near/sub", "fastest ns", "median ns", "windows", "fell back");
     for (r, &(n, way)) in rows.iter().enumerate() {
         let w = &worlds[r];
         let t = &mut times[r];
         t.sort_by(f64::total_cmp);
         println!(
-            "{n:>8} {way:>8} {:>14.3} {:>14.3} {:>12.2} {:>12.2}",
+            "{n:>8} {way:>8} {:>14.3} {:>14.3} {:>12.2} {:>12.2} {:>9} {:>9}",
             w.pair_contacts() as f64 / n as f64,
             w.near_base_count() as f64 / n as f64,
             t[0],
-            t[t.len() / 2]
+            t[t.len() / 2],
+            windows[r].0,
+            windows[r].1
         );
     }
 }

@@ -79,7 +79,7 @@ impl ObserverKind {
 pub fn settled(scene: &Scene, settle: f64, timed_steps: u64) -> Result<World> {
     let mut s = scene.clone();
     s.run.transient = Some(settle);
-    s.run.duration = settle + (timed_steps.max(1)) as f64 * s.run.dt;
+    s.run.duration = settle + (WARM_STEPS + timed_steps.max(1)) as f64 * s.run.dt;
     let mut w = World::new(&s)?;
     let n = (settle / s.run.dt).round() as u64;
     w.run(n)?;
@@ -141,10 +141,18 @@ fn observers(w: &World, kinds: &[ObserverKind]) -> Vec<Box<dyn Observer>> {
         .collect()
 }
 
-/// Step `steps` from the settled world: returns the world after, and (step time, observe
-/// time) in seconds.
-fn sample(w: &World, steps: u64, kinds: &[ObserverKind], timing: bool) -> Result<(World, f64, f64)> {
+/// Untimed steps each sample takes from the settled world before its timed ones: one wrap
+/// period. A world's copy pays once for storage that a long run reuses (a time-skewed window's
+/// saved state, lists and scratch: page faults, +25–30% on a 400-step sample at 10⁵
+/// sub-grains; docs/PERFORMANCE.md, eighteenth session); the timed steps are a long run's.
+pub const WARM_STEPS: u64 = 256;
+
+/// Step `steps` from the settled world (after [`WARM_STEPS`] untimed ones): returns the world
+/// after, (step time, observe time) in seconds and the neighbour-list builds in the timed steps.
+fn sample(w: &World, steps: u64, kinds: &[ObserverKind], timing: bool) -> Result<(World, f64, f64, u64)> {
     let mut w = w.clone();
+    w.run(WARM_STEPS)?;
+    let builds = w.neighbors.builds;
     w.timing = timing;
     w.times = StageTimes::default();
     let mut obs = observers(&w, kinds);
@@ -174,7 +182,8 @@ fn sample(w: &World, steps: u64, kinds: &[ObserverKind], timing: bool) -> Result
         }
     }
     let total = t.elapsed().as_secs_f64();
-    Ok((w, total, observe))
+    let builds = w.neighbors.builds - builds;
+    Ok((w, total, observe, builds))
 }
 
 /// Samples of one settled scene, taken one at a time ([`Sampler::take`]) so that several
@@ -201,9 +210,9 @@ impl Sampler {
     /// settled state.
     pub fn take(&mut self) -> Result<()> {
         let (w, steps) = (&self.w, self.steps);
-        let (_, t, _) = sample(w, steps, &self.kinds, false)?;
+        let (_, t, _, _) = sample(w, steps, &self.kinds, false)?;
         self.samples.push(t / steps as f64);
-        let (after, _, o) = sample(w, steps, &self.kinds, true)?;
+        let (after, _, o, builds) = sample(w, steps, &self.kinds, true)?;
         let s = after.times;
         let st = &mut self.stages;
         for (a, b) in [
@@ -218,7 +227,7 @@ impl Sampler {
             *a += b;
         }
         self.observe += o;
-        self.builds += after.neighbors.builds - w.neighbors.builds;
+        self.builds += builds;
         Ok(())
     }
 

@@ -108,7 +108,7 @@ pub fn execute(a: BenchArgs) -> Result<()> {
         }
     }
     println!(
-        "steps/s and ns/sub: fastest of {} samples{}, stage timer off; µs per stage: stage timer on (it adds ~0.03 µs per stage; monomer-only Verlet scenes do the body stage in the corrector's pass, timed as correct, and the rebuild test's pass in the prediction's, timed as predict; monomer piles of 30 000 sub-grains or more take time-skewed windows with the timer off, the plain step with it on, which the stage columns show); build: steps per neighbour-list build; pairs: listed pairs; near: sub-grains tested against the base; rot: any rotational degree of freedom",
+        "steps/s and ns/sub: fastest of {} samples{}, each after {} untimed steps, stage timer off; µs per stage: stage timer on (it adds ~0.03 µs per stage; monomer-only Verlet scenes do the body stage in the corrector's pass, timed as correct, and the rebuild test's pass in the prediction's, timed as predict; monomer piles of 30 000 sub-grains or more take time-skewed windows with the timer off, the plain step with it on, which the stage columns show); build: steps per neighbour-list build; pairs: listed pairs; near: sub-grains tested against the base; rot: any rotational degree of freedom",
         a.repeats,
         if a.interleave {
             " (taken round-robin across the scenes)"
@@ -116,7 +116,8 @@ pub fn execute(a: BenchArgs) -> Result<()> {
             " (scene after scene: to compare scenes on a machine whose speed drifts, --interleave)"
         } else {
             ""
-        }
+        },
+        perf::WARM_STEPS
     );
     if let Some(path) = &a.csv {
         write_atomic(path, &perf::csv(&all))?;
