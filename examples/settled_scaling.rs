@@ -83,11 +83,14 @@ fn main() {
             "default" => *default,
             _ => true,
         };
-        if let Some(k) = way.strip_prefix('k') {
-            w.skew_k = k.parse().expect("kK: K a whole number of steps");
-        }
-        if let Some(skin) = way.strip_prefix('s') {
-            w.skew_skin = skin.parse().expect("sSKIN: a skin");
+        // (`skew` starts with an s too: the tuned rows are the others.)
+        if !matches!(way, "default" | "plain" | "skew") {
+            if let Some(k) = way.strip_prefix('k') {
+                w.skew_k = k.parse().expect("kK: K a whole number of steps");
+            }
+            if let Some(skin) = way.strip_prefix('s') {
+                w.skew_skin = skin.parse().expect("sSKIN: a skin");
+            }
         }
         worlds.push(w);
     }
