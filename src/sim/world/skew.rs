@@ -240,9 +240,10 @@ fn gather<T: Copy>(v: &mut Vec<T>, order: &[u32], scratch: &mut Vec<T>) {
 }
 
 /// Storage a window reuses from one window to the next: its saved start, the renumbering's
-/// keys and scratch. At 10⁵ sub-grains each of these arrays is fresh memory from the system
-/// (hundreds of kB to MB each), whose page faults cost 9% of a skewed run
-/// (docs/PERFORMANCE.md, eighteenth session). A world's clone starts without them.
+/// keys and scratch. At 10⁵ sub-grains each of these arrays was fresh memory from the system
+/// (hundreds of kB to MB each) at every window; a sample of one window spent 9% of its time
+/// in page faults (docs/PERFORMANCE.md, eighteenth session). A world's clone starts without
+/// them (its first window allocates them once).
 #[derive(Debug, Default)]
 pub(crate) struct Buffers {
     saved: Option<(Grains, Subs)>,
