@@ -17,7 +17,8 @@ pub struct BenchArgs {
     /// teeth scaled with Λ), comma-separated; `--wide ''` for none.
     #[arg(long, value_delimiter = ',', default_value = "1000,10000,100000")]
     pub wide: Vec<String>,
-    /// Steps per timed sample (default: about 4·10⁷ sub-grain-steps, at least 200 steps).
+    /// Steps per timed sample (default: about 4·10⁷ sub-grain-steps, at least 200 steps,
+    /// rounded to a whole number of drive periods, at least one).
     #[arg(long, value_parser = super::positive_u64)]
     pub steps: Option<u64>,
     /// Simulated time per timed sample instead of --steps.
@@ -78,7 +79,7 @@ pub fn execute(a: BenchArgs) -> Result<()> {
         let steps = match (a.steps, a.duration) {
             (Some(n), _) => n,
             (None, Some(t)) => ((t / s.run.dt).round() as u64).max(1),
-            (None, None) => ((4e7 / subs as f64).round() as u64).max(200),
+            (None, None) => whole_periods(&s, ((4e7 / subs as f64).round() as u64).max(200)),
         };
         let w = perf::settled(&s, a.settle, steps)?;
         let mut sampler = perf::Sampler::new(w, steps, &a.observers);
@@ -108,7 +109,7 @@ pub fn execute(a: BenchArgs) -> Result<()> {
         }
     }
     println!(
-        "steps/s and ns/sub: fastest of {} samples{}, each after {} untimed steps, stage timer off; µs per stage: stage timer on (it adds ~0.03 µs per stage; monomer-only Verlet scenes do the body stage in the corrector's pass, timed as correct, and the rebuild test's pass in the prediction's, timed as predict; monomer piles of 30 000 sub-grains or more take time-skewed windows with the timer off, the plain step with it on, which the stage columns show); build: steps per neighbour-list build; pairs: listed pairs; near: sub-grains tested against the base; rot: any rotational degree of freedom",
+        "steps/s and ns/sub: fastest of {} samples{}, each after {} untimed steps (by default each a whole number of drive periods), stage timer off; µs per stage: stage timer on (it adds ~0.03 µs per stage; monomer-only Verlet scenes do the body stage in the corrector's pass, timed as correct, and the rebuild test's pass in the prediction's, timed as predict; monomer piles of 30 000 sub-grains or more take time-skewed windows with the timer off, the plain step with it on, which the stage columns show); build: steps per neighbour-list build; pairs: listed pairs; near: sub-grains tested against the base; rot: any rotational degree of freedom",
         a.repeats,
         if a.interleave {
             " (taken round-robin across the scenes)"
@@ -148,4 +149,19 @@ fn print_row(m: &Measurement) {
         m.near_base,
         if m.rotating { "yes" } else { "no" }
     );
+}
+
+/// `steps` rounded to a whole number of drive periods, at least one (as they are if the drive
+/// has no period). A step's cost follows the drive's phase: a settled 10⁵-sub-grain pile's
+/// 256-step samples cost 28–41 ns per sub-grain-step by where in the period they started
+/// (docs/PERFORMANCE.md, eighteenth session). A sample of part of a period, every sample
+/// starting at the same phase, would weigh some phases over others; at 10³ the default sample
+/// spans 90 periods, at 10⁵ it would have spanned 0.9.
+fn whole_periods(s: &crate::scene::Scene, steps: u64) -> u64 {
+    let period = std::f64::consts::TAU / (s.drive.omega() * s.run.dt);
+    if !(period.is_finite() && period >= 1.0) {
+        return steps;
+    }
+    let k = (steps as f64 / period).round().max(1.0);
+    ((k * period).round() as u64).max(1)
 }
