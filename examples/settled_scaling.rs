@@ -9,8 +9,9 @@
 //! `N:plain` (the plain step), `N:skew` (windows wherever the scene is order-free, from 4096
 //! sub-grains), `N:kK` or `N:sSKIN` (windows of wavefronts of K steps, or block lists of that
 //! skin); defaults `1000,5000:plain,5000:skew,20000:plain,20000:skew,100000:plain,100000`,
-//! 4·10⁷ sub-grain-steps per sample (rounded down to whole wrap periods of 256 steps, at least
-//! one, so that every row has the same share of wrap steps), 5 samples. Each pile first runs
+//! 4·10⁷ sub-grain-steps per sample (rounded to whole runs of wrap periods of 256 steps that
+//! are also whole drive periods, 1792 steps for the paper's drive, at least one, so that every
+//! row has the same share of wrap steps and of the drive's phases), 5 samples. Each pile first runs
 //! `SETTLE` steps from its drop by the plain step (default 20 000, the 100 time units of
 //! `ratchet bench`'s `--settle`); with `CACHE=dir`, settled states are kept there as checkpoint
 //! payloads and read back by later runs. A pile 2000 steps from its drop is still bouncing:
@@ -94,12 +95,30 @@ fn main() {
         }
         worlds.push(w);
     }
+    // Each row's samples are whole runs of `unit` steps: whole wrap periods (256 steps) within
+    // 2% of a period of a whole number of drive periods (1792 steps, 4.01 periods, for the
+    // paper's drive at dt 0.005), so that every row has the same share of wrap steps and of
+    // every phase of the drive (a wide pile's cost per step follows the phase by up to 30%).
+    let units: Vec<u64> = worlds
+        .iter()
+        .map(|w| {
+            let period = std::f64::consts::TAU / (w.scene.drive.omega() * w.dt);
+            (1..=64u64)
+                .map(|m| m * 256)
+                .find(|&u| {
+                    let k = (u as f64 / period).round();
+                    k >= 1.0 && (u as f64 - k * period).abs() <= 0.02 * period
+                })
+                .unwrap_or(256)
+        })
+        .collect();
     let mut times = vec![Vec::new(); rows.len()];
     // Time-skewed windows taken and fallen back to the plain step, in the timed steps.
     let mut windows = vec![(0u64, 0u64); rows.len()];
     for _ in 0..samples {
         for (r, &(n, _)) in rows.iter().enumerate() {
-            let steps = ((work / n as f64) as u64 / 256).max(1) * 256;
+            let unit = units[r];
+            let steps = ((work / n as f64 / unit as f64).round() as u64).max(1) * unit;
             let mut v = worlds[r].clone();
             v.run(warm).expect("warm-up");
             let before = v.skew_windows();
