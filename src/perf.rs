@@ -143,8 +143,9 @@ fn observers(w: &World, kinds: &[ObserverKind]) -> Vec<Box<dyn Observer>> {
 
 /// Untimed steps each sample takes from the settled world before its timed ones: one wrap
 /// period. A world's copy pays once for storage that a long run reuses (a time-skewed window's
-/// saved state, lists and scratch: page faults, +25–30% on a 400-step sample at 10⁵
-/// sub-grains; docs/PERFORMANCE.md, eighteenth session); the timed steps are a long run's.
+/// saved state, lists and scratch: page faults, about 0.5 ns per sub-grain-step over 1792
+/// steps at 10⁵ sub-grains, so about 2 ns over a 447-step sample; docs/PERFORMANCE.md,
+/// eighteenth session); the timed steps are a long run's.
 pub const WARM_STEPS: u64 = 256;
 
 /// Step `steps` from the settled world (after [`WARM_STEPS`] untimed ones): returns the world
