@@ -248,7 +248,6 @@ fn gather<T: Copy>(v: &mut Vec<T>, order: &[u32], scratch: &mut Vec<T>) {
 pub(crate) struct Buffers {
     saved: Option<(Grains, Subs)>,
     keyed: Vec<(f64, u32)>,
-    order: Vec<u32>,
     inv: Vec<u32>,
     f: Vec<f64>,
     b: Vec<u8>,
@@ -402,23 +401,21 @@ impl World {
         keyed.clear();
         keyed.extend(self.subs.x.iter().enumerate().map(|(k, &x)| (x.rem_euclid(width), k as u32)));
         keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let mut order = std::mem::take(&mut re.order);
-        order.clear();
-        order.extend(keyed.iter().map(|e| e.1));
+        sk.order.clear();
+        sk.order.extend(keyed.iter().map(|e| e.1));
         let mut inv = std::mem::take(&mut re.inv);
         inv.clear();
-        inv.resize(order.len(), 0);
-        for (p, &o) in order.iter().enumerate() {
+        inv.resize(sk.order.len(), 0);
+        for (p, &o) in sk.order.iter().enumerate() {
             inv[o as usize] = p as u32;
         }
-        self.renumber(&order, &inv, &mut re);
-        sk.order.clone_from(&order);
+        self.renumber(&sk.order, &inv, &mut re);
         // Undone: the grains as saved; the lists, which a window only reads, numbered back.
-        let undo = |w: &mut World, mut sk: Skew, mut re: Buffers, mut saved: (Grains, Subs), order: Vec<u32>, inv: Vec<u32>| -> Result<()> {
+        let undo = |w: &mut World, mut sk: Skew, mut re: Buffers, mut saved: (Grains, Subs), inv: Vec<u32>| -> Result<()> {
             std::mem::swap(&mut w.grains, &mut saved.0);
             std::mem::swap(&mut w.subs, &mut saved.1);
-            w.renumber_lists(&inv, &order, &mut re);
-            (re.saved, re.order, re.inv) = (Some(saved), order, inv);
+            w.renumber_lists(&inv, &sk.order, &mut re);
+            (re.saved, re.inv) = (Some(saved), inv);
             sk.buf = re;
             w.kicked.clear();
             w.impulses = false;
@@ -433,7 +430,7 @@ impl World {
         };
         if !self.skew_begin(&mut sk, l as usize) {
             sk.fallbacks += 1;
-            return undo(self, sk, re, saved, order, inv);
+            return undo(self, sk, re, saved, inv);
         }
         let waves = std::time::Instant::now();
         let mut done = 0;
@@ -447,7 +444,7 @@ impl World {
             // Back to the window's start, global lists and all; the plain step instead.
             sk.builds = 0;
             sk.fallbacks += 1;
-            return undo(self, sk, re, saved, order, inv);
+            return undo(self, sk, re, saved, inv);
         }
         // Blow-ups, at their first step.
         for (t, note) in sk.notes.iter().enumerate() {
@@ -455,18 +452,18 @@ impl World {
             if note.overflow || note.bad.is_some() || note.min_s < -self.leak_depth {
                 // Back in the scene's numbering, with the lists as the window found them (the
                 // positions are the window's).
-                self.renumber(&inv, &order, &mut re);
+                self.renumber(&inv, &sk.order, &mut re);
                 self.step = at;
                 self.min_base_distance = note.min_s;
-                self.deepest_sub = order[note.deepest as usize];
+                self.deepest_sub = sk.order[note.deepest as usize];
                 let e = if note.overflow {
                     self.blow_up_fixed()
                 } else if let Some(g) = note.bad {
-                    Error::BlowUp { step: at, time: self.time(), grain: order[g] as usize, what: "non-finite position or velocity".into() }
+                    Error::BlowUp { step: at, time: self.time(), grain: sk.order[g] as usize, what: "non-finite position or velocity".into() }
                 } else {
                     self.blow_up_leak()
                 };
-                (re.saved, re.order, re.inv) = (Some(saved), order, inv);
+                (re.saved, re.inv) = (Some(saved), inv);
                 sk.buf = re;
                 self.skew = sk;
                 return Err(e);
@@ -476,14 +473,14 @@ impl World {
         let last = *sk.notes.last().expect("a window has steps");
         self.min_base_distance = last.min_s;
         // (Sub-grain 0 when nothing touched the base, as the plain stage leaves it.)
-        self.deepest_sub = if last.min_s.is_finite() { order[last.deepest as usize] } else { 0 };
+        self.deepest_sub = if last.min_s.is_finite() { sk.order[last.deepest as usize] } else { 0 };
         self.step = start + l;
         self.skew_builds += sk.builds;
         sk.builds = 0;
         sk.windows += 1;
         self.skew_join(&mut sk);
-        self.renumber(&inv, &order, &mut re);
-        (re.saved, re.order, re.inv) = (Some(saved), order, inv);
+        self.renumber(&inv, &sk.order, &mut re);
+        (re.saved, re.inv) = (Some(saved), inv);
         sk.buf = re;
         let done = if rebuild {
             let wrap = self.wraps_at(self.step);
