@@ -23,22 +23,30 @@
 //! median sample in ns per sub-grain-step.
 
 use grain_ratchet::World;
-use grain_ratchet::perf::wide_scene;
+use grain_ratchet::perf::{drive_period_steps, wide_scene};
 use grain_ratchet::persist::{Dec, Enc};
 use std::time::Instant;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let rows: Vec<(usize, &str)> = args
+    // Each row: N, its way, and the steps per wavefront and block skin a tuned row sets.
+    let rows: Vec<(usize, &str, Option<usize>, Option<f64>)> = args
         .first()
         .map_or("1000,5000:plain,5000:skew,20000:plain,20000:skew,100000:plain,100000", |a| a.as_str())
         .split(',')
         .map(|r| {
             let (n, way) = r.split_once(':').unwrap_or((r, "default"));
             let n: usize = n.trim().parse().ok().filter(|&n| n >= 2).expect("rows: N, N:plain or N:skew with N ≥ 2");
-            let tuned = |p: &str| way.strip_prefix(p).is_some_and(|v| v.parse::<f64>().is_ok_and(|v| v > 0.0));
-            assert!(matches!(way, "default" | "plain" | "skew") || tuned("k") || tuned("s"), "rows: the way is plain, skew, kK or sSKIN, not {way}");
-            (n, way)
+            fn bad<T>(way: &str) -> T {
+                panic!("rows: the way is plain, skew, kK (K ≥ 1 steps) or sSKIN (SKIN > 0), not {way}")
+            }
+            let (k, skin) = match way {
+                "default" | "plain" | "skew" => (None, None),
+                _ if way.starts_with('k') => (Some(way[1..].parse().ok().filter(|&k: &usize| k >= 1).unwrap_or_else(|| bad(way))), None),
+                _ if way.starts_with('s') => (None, Some(way[1..].parse().ok().filter(|&v: &f64| v > 0.0).unwrap_or_else(|| bad(way)))),
+                _ => bad(way),
+            };
+            (n, way, k, skin)
         })
         .collect();
     let work: f64 = args.get(1).map_or(4e7, |a| a.parse().ok().filter(|&v: &f64| v > 0.0).expect("sub-grain-steps per sample > 0"));
@@ -50,7 +58,7 @@ fn main() {
     // its rows are copies of it.
     let mut settled: Vec<(usize, World, bool)> = Vec::new();
     let mut worlds = Vec::new();
-    for &(n, way) in &rows {
+    for &(n, way, k, skin) in &rows {
         if !settled.iter().any(|e| e.0 == n) {
             let scene = wide_scene(n).expect("scene");
             let path = cache.as_ref().map(|d| format!("{d}/wide-{n}-settled-{settle}.bin"));
@@ -84,14 +92,11 @@ fn main() {
             "default" => *default,
             _ => true,
         };
-        // (`skew` starts with an s too: the tuned rows are the others.)
-        if !matches!(way, "default" | "plain" | "skew") {
-            if let Some(k) = way.strip_prefix('k') {
-                w.skew_k = k.parse().expect("kK: K a whole number of steps");
-            }
-            if let Some(skin) = way.strip_prefix('s') {
-                w.skew_skin = skin.parse().expect("sSKIN: a skin");
-            }
+        if let Some(k) = k {
+            w.skew_k = k;
+        }
+        if let Some(skin) = skin {
+            w.skew_skin = skin;
         }
         worlds.push(w);
     }
@@ -102,7 +107,7 @@ fn main() {
     let units: Vec<u64> = worlds
         .iter()
         .map(|w| {
-            let period = std::f64::consts::TAU / (w.scene.drive.omega() * w.dt);
+            let period = drive_period_steps(&w.scene);
             (1..=64u64)
                 .map(|m| m * 256)
                 .find(|&u| {
@@ -116,7 +121,7 @@ fn main() {
     // Time-skewed windows taken and fallen back to the plain step, in the timed steps.
     let mut windows = vec![(0u64, 0u64); rows.len()];
     for _ in 0..samples {
-        for (r, &(n, _)) in rows.iter().enumerate() {
+        for (r, &(n, ..)) in rows.iter().enumerate() {
             let unit = units[r];
             let steps = ((work / n as f64 / unit as f64).round() as u64).max(1) * unit;
             let mut v = worlds[r].clone();
@@ -131,7 +136,7 @@ fn main() {
         }
     }
     println!("{:>8} {:>8} {:>14} {:>14} {:>12} {:>12} {:>9} {:>9}", "subs", "way", "contacts/sub", "near/sub", "fastest ns", "median ns", "windows", "fell back");
-    for (r, &(n, way)) in rows.iter().enumerate() {
+    for (r, &(n, way, ..)) in rows.iter().enumerate() {
         let w = &worlds[r];
         let t = &mut times[r];
         t.sort_by(f64::total_cmp);

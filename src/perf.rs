@@ -74,6 +74,11 @@ impl ObserverKind {
     }
 }
 
+/// The drive's period in steps of the scene's dt (infinite without a drive frequency).
+pub fn drive_period_steps(scene: &Scene) -> f64 {
+    std::f64::consts::TAU / (scene.drive.omega() * scene.run.dt)
+}
+
 /// The scene settled: run for `settle` time units from its drop. Its measurement window is
 /// set to start there (so that observers measure during the timed steps).
 pub fn settled(scene: &Scene, settle: f64, timed_steps: u64) -> Result<World> {

@@ -158,7 +158,7 @@ fn print_row(m: &Measurement) {
 /// starting at the same phase, would weigh some phases over others; at 10³ the default sample
 /// spans 90 periods, at 10⁵ it would have spanned 0.9.
 fn whole_periods(s: &crate::scene::Scene, steps: u64) -> u64 {
-    let period = std::f64::consts::TAU / (s.drive.omega() * s.run.dt);
+    let period = perf::drive_period_steps(s);
     if !(period.is_finite() && period >= 1.0) {
         return steps;
     }
