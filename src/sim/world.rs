@@ -947,14 +947,10 @@ impl World {
         let mut wrapped = false;
         if wrap {
             for k in 0..g.len() {
-                if !(0.0..width).contains(&g.x[k]) {
+                if let Some((x, im)) = wrap_into(g.x[k], width) {
                     wrapped = true;
-                    let im = (g.x[k] / width).floor();
-                    g.x[k] -= im * width;
-                    if g.x[k] >= width {
-                        g.x[k] -= width;
-                    }
-                    g.image[k] += im as i64;
+                    g.x[k] = x;
+                    g.image[k] += im;
                 }
             }
         }
@@ -1957,6 +1953,19 @@ fn pair_sum<const FIXED: bool>(xs: &mut [f64], ys: &mut [f64], i: usize, j: usiz
         xs[j] -= fx;
         ys[j] -= fy;
     }
+}
+
+/// `x` wrapped into [0, `width`) and the periods it was moved by (x − im Λ is the new x),
+/// or None if it lies inside. x − ⌊x/Λ⌋ Λ rounds, and can round up to Λ itself (x a hair below
+/// 0): then one period more, counted in the image too.
+#[inline(always)]
+pub(crate) fn wrap_into(x: f64, width: f64) -> Option<(f64, i64)> {
+    if (0.0..width).contains(&x) {
+        return None;
+    }
+    let im = (x / width).floor();
+    let w = x - im * width;
+    Some(if w >= width { (w - width, im as i64 + 1) } else { (w, im as i64) })
 }
 
 /// The impulse (`jx`, `jy`) on sub-grain k applied to its grain's velocities (the impulse

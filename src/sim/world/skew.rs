@@ -14,9 +14,11 @@
 //! moved skin/2 since its build) when the wavefront reaches them, with `sim::strip`.
 //!
 //! The same bits as the plain step: the sums are order-free (`sim::fixed`), the lists hold
-//! every contact whenever they are used, and a window never contains a wrap step, so the
-//! trajectory does not depend on the order or schedule of the work (tested against the plain
-//! step).
+//! every contact whenever they are used, and each block wraps its grains into the box at the
+//! wrap steps (`World::wraps_at`) as the plain step does, so the trajectory does not depend on
+//! the order or schedule of the work (tested against the plain step). (Until the nineteenth
+//! session a window ended before each wrap step, which the plain step took: windows of at
+//! most 255 steps, whose start and end cost about 6% of a window at 10⁵ sub-grains.)
 //!
 //! A window renumbers the sub-grains in x order for its steps (they drift out of their drop
 //! order, and the blocks must be strips) and back at its end; the bits do not depend on the
@@ -47,8 +49,9 @@ use std::ops::Range;
 pub(crate) const SKEW_FROM: usize = 30_000;
 /// Steps per wavefront (at most; a wavefront needs 2K + 2 blocks): `World::skew_k`'s default.
 pub(crate) const SKEW_K: usize = 16;
-/// Steps per window (at most; a window also ends before a wrap step).
-pub(crate) const SKEW_WINDOW: u64 = 256;
+/// Steps per window (at most): the state saved at its start is what an undone window
+/// returns to.
+pub(crate) const SKEW_WINDOW: u64 = 1024;
 /// How much farther apart than the cutoff blocks two or more apart must be at a window's
 /// start (each may then move `GUARD`/2 in x; then its range is widened, as far as it stays
 /// a cutoff clear of theirs).
@@ -345,9 +348,8 @@ impl World {
         let end = self.step + n;
         while self.step < end {
             if self.skew_eligible() {
-                // The positions of steps step + 1 ..= step + l must not fall on a wrap step.
-                let room = (WRAP_EVERY - (self.step + 1) % WRAP_EVERY) % WRAP_EVERY;
-                let l = (end - self.step).min(room).min(SKEW_WINDOW);
+                // (Wrap steps inside the window are taken by its blocks: `skew_predict`.)
+                let l = (end - self.step).min(SKEW_WINDOW);
                 if l >= self.skew_k as u64 {
                     // A window that ends just before a wrap step leaves the lists joined but not
                     // rebuilt: that step rebuilds them anyway, before they are used (its own
@@ -660,7 +662,7 @@ impl World {
                 }
                 let top = nb as isize - 1 - k as isize;
                 if inside(b, k, top) {
-                    self.skew_predict(sk, b);
+                    self.skew_predict(sk, b, first + k);
                 }
                 if inside(b, k + 1, top) {
                     self.skew_pairs(sk, b, first + k);
@@ -672,7 +674,7 @@ impl World {
         }
         for k in 0..ks {
             for b in (0..k).chain(nb - k..nb) {
-                self.skew_predict(sk, b);
+                self.skew_predict(sk, b, first + k);
             }
             for t in (0..=k).chain(nb - k..=nb) {
                 self.skew_pairs(sk, t, first + k);
@@ -683,11 +685,25 @@ impl World {
         }
     }
 
-    /// Predict block b at its next step, zero its force sums, and keep it within its x range
-    /// (widened if it can be; the window undone if not).
-    fn skew_predict(&mut self, sk: &mut Skew, b: usize) {
+    /// Predict block b at its next step, the window's step t (wrapping its grains into the box
+    /// if that is a wrap step), zero its force sums, and keep it within its x range (widened if
+    /// it can be; the window undone if not).
+    fn skew_predict(&mut self, sk: &mut Skew, b: usize, t: usize) {
         let r = sk.block(b);
         integrate::predict_monomers_block(&mut self.grains, &mut self.subs, self.dt, r.start, r.end, true);
+        if self.wraps_at(self.step + t as u64 + 1) {
+            // As the plain step's rebuild wraps them (a monomer's sub-grain is its centre,
+            // copied). A wrapped sub-grain has moved by Λ against its lists' references: each
+            // list that holds it is rebuilt by its test before it is used.
+            let (g, s, width) = (&mut self.grains, &mut self.subs, sk.width);
+            for k in r.clone() {
+                if let Some((x, im)) = wrap_into(g.x[k], width) {
+                    g.x[k] = x;
+                    g.image[k] += im;
+                    s.x[k] = x;
+                }
+            }
+        }
         self.subs.fx[r.clone()].fill(0.0);
         self.subs.fy[r.clone()].fill(0.0);
         let (lo, hi) = sk.allow[b];
@@ -914,8 +930,8 @@ mod tests {
     use super::*;
 
     /// `run` by time-skewed windows takes the plain step's steps, to the bit, on a wide pile
-    /// from its drop (grains falling, then bouncing), through wrap steps and windows of every
-    /// length the wrap steps leave.
+    /// from its drop (grains falling, then bouncing), through wrap steps inside the windows and
+    /// windows of several lengths.
     #[test]
     fn skewed_windows_take_the_plain_steps() {
         let scene = crate::perf::wide_scene(crate::sim::neighbors::BY_COLUMN_FROM + 1000).unwrap();
@@ -939,7 +955,9 @@ mod tests {
         }
         let (taken, fell_back) = skewed.skew_windows();
         eprintln!("{taken} windows, {fell_back} fell back, {} block builds", skewed.skew_builds());
-        assert!(taken >= 10 && skewed.skew_builds() > 100, "{taken} windows, {} block builds", skewed.skew_builds());
+        // One window per round, none undone, so every step was a window's: each round's holds
+        // a wrap step (256, 512, …, 1536).
+        assert!(taken == 6 && fell_back == 0 && skewed.skew_builds() > 100, "{taken} windows, {} block builds", skewed.skew_builds());
         assert_eq!(plain.impulse_steps, skewed.impulse_steps);
         // Settled for 100 time units (as the bench's piles are: grains far from their drop
         // order, which the window's renumbering in x order puts right).
@@ -956,11 +974,33 @@ mod tests {
         skewed_5.run(1000).unwrap();
         assert_eq!(plain.state_hash(), skewed.state_hash(), "settled: apart after 1000 steps");
         assert_eq!(plain.state_hash(), skewed_5.state_hash(), "settled, wavefronts of 5 steps, skin 0.4: apart after 1000 steps");
-        assert!(skewed_5.skew_windows().0 >= 2, "settled, wavefronts of 5 steps: {:?} windows", skewed_5.skew_windows());
+        assert!(skewed_5.skew_windows().0 >= 1, "settled, wavefronts of 5 steps: {:?} windows", skewed_5.skew_windows());
         assert_eq!((plain.min_base_distance.to_bits(), plain.deepest_sub), (skewed.min_base_distance.to_bits(), skewed.deepest_sub));
         let (taken, fell_back) = skewed.skew_windows();
         eprintln!("settled: {taken} windows, {fell_back} fell back");
-        assert!(taken >= 2, "settled: {taken} windows, {fell_back} fell back");
+        assert!(taken >= 1, "settled: {taken} windows, {fell_back} fell back");
+        // The pile moved back by one tooth (not wrapped: the step is not a wrap step), so that
+        // the grains of the first tooth lie just outside the box: the next wrap step, inside
+        // a window, wraps them across the seam.
+        let mut moved_plain = plain.clone();
+        assert!(!moved_plain.wraps_at(moved_plain.step));
+        let tooth = moved_plain.width() / moved_plain.scene.base.teeth as f64;
+        for k in 0..moved_plain.grains.len() {
+            moved_plain.grains.x[k] -= tooth;
+        }
+        moved_plain.refresh().unwrap();
+        let outside = moved_plain.grains.x.iter().filter(|&&x| x < 0.0).count();
+        let mut moved_skewed = moved_plain.clone();
+        moved_skewed.skew_allowed = true;
+        let before = moved_skewed.skew_windows();
+        moved_plain.run(600).unwrap();
+        moved_skewed.run(600).unwrap();
+        assert_eq!(moved_plain.state_hash(), moved_skewed.state_hash(), "moved across the seam: apart after 600 steps");
+        let (taken_m, fell_m) = moved_skewed.skew_windows();
+        let wrapped = moved_skewed.grains.image.iter().filter(|&&i| i != 0).count();
+        eprintln!("moved across the seam: {outside} grains outside, {wrapped} with an image; {} windows, {} fell back", taken_m - before.0, fell_m - before.1);
+        assert!(outside > 0 && wrapped >= outside, "{outside} grains outside, {wrapped} with an image");
+        assert!(taken_m - before.0 == 1 && fell_m == before.1, "moved across the seam: the wrap step was not a window's");
         // A grain thrown fast along the pile, high above it: its block strays past what the
         // guard allows, and its window is undone and taken by the plain step.
         let g = plain.grains.len() / 2;
