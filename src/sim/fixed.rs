@@ -55,6 +55,33 @@ pub fn value(slot: f64) -> f64 {
     (slot.to_bits() as i64) as f64 * INV_SCALE
 }
 
+/// Bits of `MAGIC` (1.5·2⁵²): as integers, `MAGIC_BITS + q` for −2⁵¹ ≤ q < 2⁵¹ are the bits
+/// of the double `MAGIC + q` (the sum stays inside the mantissa).
+const MAGIC_BITS: i64 = 0x4338_0000_0000_0000;
+
+/// Whether every sum whose [`small_word`]s were or-ed into `acc` is small (−2⁵¹ ≤ q < 2⁵¹):
+/// then [`value_small`] gives their values.
+#[inline(always)]
+pub fn all_small(acc: u64) -> bool {
+    acc >> 52 == 0
+}
+
+/// `slot`'s sum offset by 2⁵¹, as unsigned: below 2⁵² exactly when −2⁵¹ ≤ q < 2⁵¹ (a sum
+/// below −2⁵¹ wraps to a huge value), so that or-ing these tests a whole block at once
+/// ([`all_small`]) in a loop that vectorises.
+#[inline(always)]
+pub fn small_word(slot: f64) -> u64 {
+    (slot.to_bits() as i64).wrapping_add(1 << 51) as u64
+}
+
+/// [`value`] for a small sum (−2⁵¹ ≤ q < 2⁵¹, [`all_small`]) by integer and floating-point
+/// additions that vectorise (AVX2 has no conversion of 64-bit integers): (MAGIC + q) − MAGIC
+/// is q exactly, as `q as f64` is, so the same bits.
+#[inline(always)]
+pub fn value_small(slot: f64) -> f64 {
+    (f64::from_bits((slot.to_bits() as i64).wrapping_add(MAGIC_BITS) as u64) - MAGIC) * INV_SCALE
+}
+
 /// Every slot's sum turned into its value, in place.
 pub fn to_values(slots: &mut [f64]) {
     for v in slots {
@@ -100,6 +127,23 @@ mod tests {
         let g: f64 = terms.iter().rev().sum();
         let h: f64 = terms.iter().step_by(2).chain(terms.iter().skip(1).step_by(2)).sum();
         assert!(f.to_bits() != g.to_bits() || f.to_bits() != h.to_bits());
+    }
+
+    #[test]
+    fn small_sums_take_the_same_value_by_the_vector_path() {
+        let edge = (1i64 << 51) - 1;
+        for q in [0i64, 1, -1, 2, -3, 1 << 36, -(1 << 36), 123_456_789_012, -987_654_321_098, 1 << 50, -(1 << 50), edge, -edge, -edge - 1] {
+            let slot = f64::from_bits(q as u64);
+            assert!(all_small(small_word(slot)), "{q}");
+            assert_eq!(value_small(slot).to_bits(), value(slot).to_bits(), "{q}");
+        }
+        // Sums from 2⁵¹ up and below −2⁵¹ are not small (the exact path takes them).
+        for q in [1i64 << 51, -(1i64 << 51) - 1, 1 << 52, -(1 << 60), i64::MAX, i64::MIN] {
+            assert!(!all_small(small_word(f64::from_bits(q as u64))), "{q}");
+        }
+        // Or-ed: one large sum among small ones is seen.
+        let acc = [3i64, -5, 1 << 51, 7].iter().fold(0u64, |a, &q| a | small_word(f64::from_bits(q as u64)));
+        assert!(!all_small(acc));
     }
 
     #[test]

@@ -20,8 +20,23 @@ use super::world::{Grains, Subs};
 /// loops that check it vectorise.
 #[inline(always)]
 fn non_finite(v: f64) -> bool {
-    const EXP: u64 = 0x7ff0_0000_0000_0000;
     v.to_bits() & EXP == EXP
+}
+
+const EXP: u64 = 0x7ff0_0000_0000_0000;
+
+/// v's exponent field plus one in its lowest bit: bit 63 set exactly when v is not finite
+/// (all exponent bits set), so that or-ing these over a loop ([`any_non_finite`]) tests it
+/// for all in integer operations that vectorise (a `bool` or-ed per element was packed into
+/// bytes each iteration).
+#[inline(always)]
+fn finite_word(v: f64) -> u64 {
+    (v.to_bits() & EXP) + (1 << 52)
+}
+
+#[inline(always)]
+fn any_non_finite(acc: u64) -> bool {
+    acc >> 63 != 0
 }
 
 dispatch! {
@@ -138,6 +153,25 @@ pub(crate) fn predict_monomers_block(g: &mut Grains, s: &mut Subs, dt: f64, lo: 
 }
 
 dispatch! {
+/// The lean [`predict_monomers_block`] of a time-skewed window's block (`sim::world::skew`),
+/// with the block's force sums zeroed and whether every new x lies in [`l0`, `h0`] (false for
+/// a NaN): the window's per-block pass, compiled with the wide vectors too (the range test
+/// was a `bool` fold in the baseline build).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn predict_monomers_block_skew(g: &mut Grains, s: &mut Subs, dt: f64, lo: usize, hi: usize, l0: f64, h0: f64) -> bool {
+    let h = 0.5 * dt * dt;
+    let (x, v, a, pv, sx, sv) = (&mut g.x[lo..hi], &g.vx[lo..hi], &g.ax[lo..hi], &mut g.pvx[lo..hi], &mut s.x[lo..hi], &mut s.vx[lo..hi]);
+    predict_dof_into::<false>(x, v, a, pv, sx, sv, dt, h);
+    let (y, w, b, pw, sy, sw) = (&mut g.y[lo..hi], &g.vy[lo..hi], &g.ay[lo..hi], &mut g.pvy[lo..hi], &mut s.y[lo..hi], &mut s.vy[lo..hi]);
+    predict_dof_into::<false>(y, w, b, pw, sy, sw, dt, h);
+    s.fx[lo..hi].fill(0.0);
+    s.fy[lo..hi].fill(0.0);
+    let inside = s.x[lo..hi].iter().fold(0usize, |n, &x| n + ((l0 <= x) & (x <= h0)) as usize);
+    inside == hi - lo
+}
+}
+
+dispatch! {
 /// Velocities to v_{n+1} from the new forces; a_{n+1} stored. Returns false if any state
 /// component is not finite.
 pub fn verlet_correct(g: &mut Grains, dt: f64, rotating: bool) -> bool {
@@ -232,15 +266,13 @@ pub fn verlet_body_correct_monomers_lean(
     let n = hi - lo;
     let (sfy, svx, svy, vx, vy, ax, ay) = (&mut sfy[..n], &svx[..n], &svy[..n], &mut vx[..n], &mut vy[..n], &mut ax[..n], &mut ay[..n]);
     let sfx = &mut sfx[..n];
-    let mut bad = false;
-    // (Two loops, so that neither tests `fixed` per grain.)
+    let mut acc = 0u64;
+    // (Three loops, so that none tests `fixed` or the sums' size per grain.)
     macro_rules! body {
-        ($fixed:expr) => {
+        ($value:expr) => {
             for k in 0..n {
-                if $fixed {
-                    sfx[k] = super::fixed::value(sfx[k]);
-                    sfy[k] = super::fixed::value(sfy[k]);
-                }
+                sfx[k] = $value(sfx[k]);
+                sfy[k] = $value(sfy[k]);
                 let (fxk, fyk) = b.force(sfx[k], sfy[k], m, svx[k], svy[k]);
                 let anx = fxk * inv;
                 vx[k] += (ax[k] + anx) * h;
@@ -248,16 +280,23 @@ pub fn verlet_body_correct_monomers_lean(
                 let any = fyk * inv;
                 vy[k] += (ay[k] + any) * h;
                 ay[k] = any;
-                bad |= non_finite(vx[k]) | non_finite(vy[k]);
+                acc |= finite_word(vx[k]) | finite_word(vy[k]);
             }
         };
     }
     if fixed {
-        body!(true);
+        // The sums' values by the vector path when every one is small (always, short of a
+        // blow-up: a term is below 2⁵⁰ in magnitude), by the exact conversion otherwise.
+        let small = sfx.iter().fold(0u64, |a, &v| a | super::fixed::small_word(v)) | sfy.iter().fold(0u64, |a, &v| a | super::fixed::small_word(v));
+        if super::fixed::all_small(small) {
+            body!(super::fixed::value_small);
+        } else {
+            body!(super::fixed::value);
+        }
     } else {
-        body!(false);
+        body!(|v: f64| v);
     }
-    !bad
+    !any_non_finite(acc)
 }
 }
 
@@ -372,5 +411,63 @@ fn predict_dof(x: &mut [f64], v: &[f64], pv: &mut [f64], a: &mut [f64], b: &mut 
         a[k] += b[k] * dt + c[k] * h2 + d[k] * h3;
         b[k] += c[k] * dt + d[k] * h2;
         c[k] += d[k] * dt;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::fixed;
+
+    /// The lean corrector on fixed-point sums, against the same arithmetic written out per
+    /// grain with the exact conversion (`fixed::value`): the same bits when every sum is small
+    /// (the vector path) and when one is not (the exact path), on grains `lo..hi` only; and a
+    /// non-finite velocity is reported.
+    #[test]
+    fn the_lean_corrector_reads_small_and_large_fixed_sums_alike() {
+        let n = 37;
+        let (lo, hi) = (3, 35);
+        let b = BodyTerms { grav: 0.05, c: 0.3, v_frame: 0.02 };
+        let (dt, m, inv) = (0.005, 2.0, 0.5);
+        for case in 0..3 {
+            let mut g = Grains::default();
+            g.vx = (0..n).map(|k| 0.1 * k as f64 - 1.0).collect();
+            g.vy = (0..n).map(|k| 0.5 - 0.03 * k as f64).collect();
+            g.ax = (0..n).map(|k| 0.01 * (k % 7) as f64).collect();
+            g.ay = (0..n).map(|k| -0.02 * (k % 5) as f64).collect();
+            let mut qx: Vec<i64> = (0..n).map(|k| (k as i64 - 18) * 123_456_789_011).collect();
+            let qy: Vec<i64> = (0..n).map(|k| (7 - k as i64) * 98_765_432_109).collect();
+            if case == 1 {
+                // Past the vector path's range (2⁵¹): a sum of thousands of the largest terms.
+                qx[10] = 1 << 52;
+                qx[20] = -(1 << 53) - 1;
+            }
+            let slots = |q: &[i64]| -> Vec<f64> { q.iter().map(|&v| f64::from_bits(v as u64)).collect() };
+            let (mut sfx, mut sfy) = (slots(&qx), slots(&qy));
+            let svx: Vec<f64> = (0..n).map(|k| 0.2 - 0.01 * k as f64).collect();
+            let svy: Vec<f64> = (0..n).map(|k| 0.01 * k as f64).collect();
+            if case == 2 {
+                g.vy[17] = f64::INFINITY;
+            }
+            let mut want = g.clone();
+            let (mut wfx, mut wfy) = (sfx.clone(), sfy.clone());
+            let h = 0.5 * dt;
+            for k in lo..hi {
+                wfx[k] = fixed::value(wfx[k]);
+                wfy[k] = fixed::value(wfy[k]);
+                let (fx, fy) = b.force(wfx[k], wfy[k], m, svx[k], svy[k]);
+                let (anx, any) = (fx * inv, fy * inv);
+                want.vx[k] += (want.ax[k] + anx) * h;
+                want.ax[k] = anx;
+                want.vy[k] += (want.ay[k] + any) * h;
+                want.ay[k] = any;
+            }
+            let ok = verlet_body_correct_monomers_lean(&mut g, &mut sfx, &mut sfy, &svx, &svy, b, dt, m, inv, true, lo, hi);
+            assert_eq!(ok, case != 2, "case {case}");
+            let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits());
+            assert!(same(&sfx, &wfx) && same(&sfy, &wfy), "case {case}: values");
+            assert!(same(&g.vx, &want.vx) && same(&g.vy, &want.vy), "case {case}: velocities");
+            assert!(same(&g.ax, &want.ax) && same(&g.ay, &want.ay), "case {case}: accelerations");
+        }
     }
 }

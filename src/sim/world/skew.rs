@@ -690,7 +690,11 @@ impl World {
     /// it can be; the window undone if not).
     fn skew_predict(&mut self, sk: &mut Skew, b: usize, t: usize) {
         let r = sk.block(b);
-        integrate::predict_monomers_block(&mut self.grains, &mut self.subs, self.dt, r.start, r.end, true);
+        let (lo, hi) = sk.allow[b];
+        // Usually every sub-grain is inside, in the box's frame (the block's shift off): one
+        // test each, no range.
+        let sh = sk.x0_shift[b];
+        let mut inside = integrate::predict_monomers_block_skew(&mut self.grains, &mut self.subs, self.dt, r.start, r.end, lo - sh, hi - sh);
         if self.wraps_at(self.step + t as u64 + 1) {
             // As the plain step's rebuild wraps them (a monomer's sub-grain is its centre,
             // copied). A wrapped sub-grain has moved by Λ against its lists' references: each
@@ -701,17 +705,11 @@ impl World {
                     g.x[k] = x;
                     g.image[k] += im;
                     s.x[k] = x;
+                    // (Its range in the block's frame is then found by `Skew::range`.)
+                    inside = false;
                 }
             }
         }
-        self.subs.fx[r.clone()].fill(0.0);
-        self.subs.fy[r.clone()].fill(0.0);
-        let (lo, hi) = sk.allow[b];
-        // Usually every sub-grain is inside, in the box's frame (the block's shift off): one
-        // test each, no range.
-        let sh = sk.x0_shift[b];
-        let (l0, h0) = (lo - sh, hi - sh);
-        let inside = self.subs.x[r.clone()].iter().fold(true, |ok, &x| ok & (l0 <= x) & (x <= h0));
         let (a, c) = if inside { (lo, hi) } else { sk.range(&self.subs.x, b) };
         if !(lo <= a && c <= hi) {
             // Widen the block's range if it stays clear of every block two or more away
@@ -910,17 +908,27 @@ impl World {
         if !kicked {
             return;
         }
-        for k in r {
-            if s.jx[k].to_bits() == 0 && s.jy[k].to_bits() == 0 {
-                continue;
+        // Eight sub-grains at a time, skipped together when none holds an impulse (an or of
+        // their bits, which vectorises: most of a kicked block has none).
+        let mut k0 = r.start;
+        while k0 < r.end {
+            let k1 = (k0 + 8).min(r.end);
+            let any = s.jx[k0..k1].iter().zip(&s.jy[k0..k1]).fold(0u64, |a, (x, y)| a | x.to_bits() | y.to_bits());
+            if any != 0 {
+                for k in k0..k1 {
+                    if s.jx[k].to_bits() == 0 && s.jy[k].to_bits() == 0 {
+                        continue;
+                    }
+                    let (jx, jy) = (fixed::value(s.jx[k]), fixed::value(s.jy[k]));
+                    s.jx[k] = 0.0;
+                    s.jy[k] = 0.0;
+                    if jx == 0.0 && jy == 0.0 {
+                        continue;
+                    }
+                    kick_monomer(g, k, jx, jy, inv);
+                }
             }
-            let (jx, jy) = (fixed::value(s.jx[k]), fixed::value(s.jy[k]));
-            s.jx[k] = 0.0;
-            s.jy[k] = 0.0;
-            if jx == 0.0 && jy == 0.0 {
-                continue;
-            }
-            kick_monomer(g, k, jx, jy, inv);
+            k0 = k1;
         }
     }
 }
