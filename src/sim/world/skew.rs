@@ -1033,7 +1033,7 @@ mod tests {
     fn a_blow_up_inside_a_window_is_reported_as_the_plain_step_reports_it() {
         let scene = crate::perf::wide_scene(crate::sim::neighbors::BY_COLUMN_FROM + 1000).unwrap();
         let mut settled = World::new(&scene).unwrap();
-        // To a wrap step: the next window spans the 255 steps up to the next one.
+        // To a wrap step; the runs below take the 255 steps up to the next one (one window).
         settled.run(20 * WRAP_EVERY).unwrap();
         let (first, last) = (settled.step + 1, settled.step + WRAP_EVERY - 1);
         // The shallowest leak depth whose leak the plain step meets inside that window, not at
