@@ -438,7 +438,8 @@ mod tests {
             let mut qx: Vec<i64> = (0..n).map(|k| (k as i64 - 18) * 123_456_789_011).collect();
             let qy: Vec<i64> = (0..n).map(|k| (7 - k as i64) * 98_765_432_109).collect();
             if case == 1 {
-                // Past the vector path's range (2⁵¹): a sum of thousands of the largest terms.
+                // Past the vector path's range (2⁵¹): four or more of the largest terms (each
+                // below 2⁵⁰) summed, far past any force short of a blow-up.
                 qx[10] = 1 << 52;
                 qx[20] = -(1 << 53) - 1;
             }
