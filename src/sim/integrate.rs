@@ -159,11 +159,7 @@ dispatch! {
 /// was a `bool` fold in the baseline build).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn predict_monomers_block_skew(g: &mut Grains, s: &mut Subs, dt: f64, lo: usize, hi: usize, l0: f64, h0: f64) -> bool {
-    let h = 0.5 * dt * dt;
-    let (x, v, a, pv, sx, sv) = (&mut g.x[lo..hi], &g.vx[lo..hi], &g.ax[lo..hi], &mut g.pvx[lo..hi], &mut s.x[lo..hi], &mut s.vx[lo..hi]);
-    predict_dof_into::<false>(x, v, a, pv, sx, sv, dt, h);
-    let (y, w, b, pw, sy, sw) = (&mut g.y[lo..hi], &g.vy[lo..hi], &g.ay[lo..hi], &mut g.pvy[lo..hi], &mut s.y[lo..hi], &mut s.vy[lo..hi]);
-    predict_dof_into::<false>(y, w, b, pw, sy, sw, dt, h);
+    predict_monomers_block(g, s, dt, lo, hi, true);
     s.fx[lo..hi].fill(0.0);
     s.fy[lo..hi].fill(0.0);
     let inside = s.x[lo..hi].iter().fold(0usize, |n, &x| n + ((l0 <= x) & (x <= h0)) as usize);
