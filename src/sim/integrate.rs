@@ -296,6 +296,69 @@ pub fn verlet_body_correct_monomers_lean(
 }
 }
 
+dispatch! {
+/// [`verlet_body_correct_monomers_lean`] with fixed-point sums, then the grains' impulses in
+/// the same pass: each grain whose impulse sums (`sjx`, `sjy`, fixed-point) are not both zero
+/// gets v += j/m, as `World::apply_impulses` gives it (a grain with none is untouched: a
+/// −0.0 velocity stays −0.0), and the sums are zeroed. The result is the finiteness of the
+/// corrected velocities before the impulses, as the plain step tests them. For a time-skewed
+/// block with impulses, which otherwise took a second pass over its sums.
+#[allow(clippy::too_many_arguments)]
+pub fn verlet_body_correct_monomers_lean_kick(
+    g: &mut Grains,
+    sfx: &mut [f64],
+    sfy: &mut [f64],
+    svx: &[f64],
+    svy: &[f64],
+    sjx: &mut [f64],
+    sjy: &mut [f64],
+    b: BodyTerms,
+    dt: f64,
+    m: f64,
+    inv: f64,
+    lo: usize,
+    hi: usize,
+) -> bool {
+    let h = 0.5 * dt;
+    let (sfx, sfy, svx, svy) = (&mut sfx[lo..hi], &mut sfy[lo..hi], &svx[lo..hi], &svy[lo..hi]);
+    let (sjx, sjy) = (&mut sjx[lo..hi], &mut sjy[lo..hi]);
+    let (vx, vy, ax, ay) = (&mut g.vx[lo..hi], &mut g.vy[lo..hi], &mut g.ax[lo..hi], &mut g.ay[lo..hi]);
+    let n = hi - lo;
+    let (sfy, svx, svy, vx, vy, ax, ay) = (&mut sfy[..n], &svx[..n], &svy[..n], &mut vx[..n], &mut vy[..n], &mut ax[..n], &mut ay[..n]);
+    let (sfx, sjx, sjy) = (&mut sfx[..n], &mut sjx[..n], &mut sjy[..n]);
+    let mut acc = 0u64;
+    macro_rules! body {
+        ($value:expr) => {
+            for k in 0..n {
+                sfx[k] = $value(sfx[k]);
+                sfy[k] = $value(sfy[k]);
+                let (fxk, fyk) = b.force(sfx[k], sfy[k], m, svx[k], svy[k]);
+                let anx = fxk * inv;
+                let wx = vx[k] + (ax[k] + anx) * h;
+                ax[k] = anx;
+                let any = fyk * inv;
+                let wy = vy[k] + (ay[k] + any) * h;
+                ay[k] = any;
+                acc |= finite_word(wx) | finite_word(wy);
+                let kicked = (sjx[k].to_bits() | sjy[k].to_bits()) != 0;
+                let (jx, jy) = ($value(sjx[k]), $value(sjy[k]));
+                vx[k] = if kicked { wx + jx * inv } else { wx };
+                vy[k] = if kicked { wy + jy * inv } else { wy };
+                sjx[k] = 0.0;
+                sjy[k] = 0.0;
+            }
+        };
+    }
+    let small = [&*sfx, &*sfy, &*sjx, &*sjy].iter().fold(0u64, |a, v| v.iter().fold(a, |a, &v| a | super::fixed::small_word(v)));
+    if super::fixed::all_small(small) {
+        body!(super::fixed::value_small);
+    } else {
+        body!(super::fixed::value);
+    }
+    !any_non_finite(acc)
+}
+}
+
 /// One degree of freedom of [`verlet_correct`] (separate slice arguments: see
 /// [`verlet_predict_dof`]); true if any new velocity is not finite.
 #[inline(always)]
@@ -465,6 +528,64 @@ mod tests {
             assert!(same(&sfx, &wfx) && same(&sfy, &wfy), "case {case}: values");
             assert!(same(&g.vx, &want.vx) && same(&g.vy, &want.vy), "case {case}: velocities");
             assert!(same(&g.ax, &want.ax) && same(&g.ay, &want.ay), "case {case}: accelerations");
+        }
+    }
+
+    /// The corrector with the impulses in its pass gives what the corrector and then
+    /// `World::apply_impulses` give (written out here): the same velocities, accelerations and
+    /// force values to the bit, and its block's impulse sums zeroed, others untouched. Grains
+    /// with an impulse along x alone, y alone, both or neither, with small sums and with an
+    /// impulse sum past the vector path's range, and with a non-finite velocity (reported as
+    /// before the impulses).
+    #[test]
+    fn the_corrector_applies_impulses_as_the_plain_step_does() {
+        let n = 41;
+        let (lo, hi) = (5, 38);
+        let b = BodyTerms { grav: 0.05, c: 0.3, v_frame: -0.01 };
+        let (dt, m, inv) = (0.001, 4.0, 0.25);
+        let slots = |q: &[i64]| -> Vec<f64> { q.iter().map(|&v| f64::from_bits(v as u64)).collect() };
+        for case in 0..3 {
+            let mut g = Grains::default();
+            g.vx = (0..n).map(|k| 0.07 * k as f64 - 1.3).collect();
+            g.vy = (0..n).map(|k| 0.2 - 0.01 * k as f64).collect();
+            g.ax = (0..n).map(|k| 0.03 * (k % 3) as f64).collect();
+            g.ay = (0..n).map(|k| -0.01 * (k % 4) as f64).collect();
+            let mut sfx = slots(&(0..n).map(|k| (k as i64 - 20) * 111_111_111_111).collect::<Vec<_>>());
+            let mut sfy = slots(&(0..n).map(|k| (3 - k as i64) * 77_777_777_777).collect::<Vec<_>>());
+            let svx: Vec<f64> = (0..n).map(|k| 0.1 - 0.02 * k as f64).collect();
+            let svy: Vec<f64> = (0..n).map(|k| 0.03 * k as f64).collect();
+            // Impulses: k % 4 == 0 none, 1 along x, 2 along y, 3 both (in every part of the
+            // list, outside the block too, which must be left alone).
+            let mut qx: Vec<i64> = (0..n).map(|k| if k % 4 == 1 || k % 4 == 3 { (k as i64 - 17) * 5_432_109_876 + 1 } else { 0 }).collect();
+            let qy: Vec<i64> = (0..n).map(|k| if k % 4 >= 2 { (11 - k as i64) * 3_210_987_654 - 1 } else { 0 }).collect();
+            if case == 1 {
+                qx[13] = 1 << 53;
+            }
+            if case == 2 {
+                g.vy[22] = f64::NAN;
+            }
+            let (mut sjx, mut sjy) = (slots(&qx), slots(&qy));
+            let (mut want, mut wfx, mut wfy) = (g.clone(), sfx.clone(), sfy.clone());
+            let (mut wjx, mut wjy) = (sjx.clone(), sjy.clone());
+            let want_ok = verlet_body_correct_monomers_lean(&mut want, &mut wfx, &mut wfy, &svx, &svy, b, dt, m, inv, true, lo, hi);
+            for k in lo..hi {
+                let (jx, jy) = (fixed::value(wjx[k]), fixed::value(wjy[k]));
+                wjx[k] = 0.0;
+                wjy[k] = 0.0;
+                if jx == 0.0 && jy == 0.0 {
+                    continue;
+                }
+                want.vx[k] += jx * inv;
+                want.vy[k] += jy * inv;
+            }
+            let ok = verlet_body_correct_monomers_lean_kick(&mut g, &mut sfx, &mut sfy, &svx, &svy, &mut sjx, &mut sjy, b, dt, m, inv, lo, hi);
+            assert_eq!((ok, want_ok), (case != 2, case != 2), "case {case}");
+            let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits());
+            assert!(same(&sfx, &wfx) && same(&sfy, &wfy), "case {case}: values");
+            assert!(same(&g.vx, &want.vx) && same(&g.vy, &want.vy), "case {case}: velocities");
+            assert!(same(&g.ax, &want.ax) && same(&g.ay, &want.ay), "case {case}: accelerations");
+            assert!(same(&sjx, &wjx) && same(&sjy, &wjy), "case {case}: impulse sums");
+            assert!(sjx[..lo].iter().chain(&sjx[hi..]).any(|&v| v != 0.0), "case {case}: the test has impulses outside the block");
         }
     }
 }

@@ -899,36 +899,16 @@ impl World {
         let body = self.body_terms(drive);
         let (m, inv) = self.lean.expect("lean");
         let (g, s) = (&mut self.grains, &mut self.subs);
-        let ok = integrate::verlet_body_correct_monomers_lean(g, &mut s.fx, &mut s.fy, &s.vx, &s.vy, body, self.dt, m, inv, true, r.start, r.end);
+        // With impulses (all of this block's are in: its pairs, the next block's and the
+        // seam's, and its base events), the corrector applies them in its pass, as
+        // `apply_impulses` gives them.
+        let ok = if kicked {
+            integrate::verlet_body_correct_monomers_lean_kick(g, &mut s.fx, &mut s.fy, &s.vx, &s.vy, &mut s.jx, &mut s.jy, body, self.dt, m, inv, r.start, r.end)
+        } else {
+            integrate::verlet_body_correct_monomers_lean(g, &mut s.fx, &mut s.fy, &s.vx, &s.vy, body, self.dt, m, inv, true, r.start, r.end)
+        };
         if !ok && note.bad.is_none() {
             note.bad = r.clone().find(|&k| !(g.vx[k].is_finite() && g.vy[k].is_finite()));
-        }
-        // The impulses (all of this block's are in: its pairs, the next block's and the
-        // seam's, and its base events), as `apply_impulses` gives them.
-        if !kicked {
-            return;
-        }
-        // Eight sub-grains at a time, skipped together when none holds an impulse (an or of
-        // their bits, which vectorises: most of a kicked block has none).
-        let mut k0 = r.start;
-        while k0 < r.end {
-            let k1 = (k0 + 8).min(r.end);
-            let any = s.jx[k0..k1].iter().zip(&s.jy[k0..k1]).fold(0u64, |a, (x, y)| a | x.to_bits() | y.to_bits());
-            if any != 0 {
-                for k in k0..k1 {
-                    if s.jx[k].to_bits() == 0 && s.jy[k].to_bits() == 0 {
-                        continue;
-                    }
-                    let (jx, jy) = (fixed::value(s.jx[k]), fixed::value(s.jy[k]));
-                    s.jx[k] = 0.0;
-                    s.jy[k] = 0.0;
-                    if jx == 0.0 && jy == 0.0 {
-                        continue;
-                    }
-                    kick_monomer(g, k, jx, jy, inv);
-                }
-            }
-            k0 = k1;
         }
     }
 }
