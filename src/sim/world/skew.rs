@@ -146,6 +146,11 @@ pub(crate) struct Skew {
     next: Vec<u32>,
     /// Some sub-grain of the block was given an impulse at its current step.
     kick: Vec<bool>,
+    /// Some sub-grain of the block has moved too far from its own list's references, or from
+    /// the next block's list's (as found when the block was last predicted: neither list is
+    /// rebuilt before it is next used).
+    moved_own: Vec<bool>,
+    moved_next: Vec<bool>,
     /// The window's numbering: its index p is the scene's `order[p]`.
     order: Vec<u32>,
     /// Storage reused from window to window.
@@ -223,6 +228,33 @@ fn moved(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], lim: f64) -> bool {
         out |= !(dx * dx + dy * dy <= lim);
     }
     out
+}
+}
+
+dispatch! {
+/// [`moved`] of one block's sub-grains against two lists' references at once (`xr1`, `yr1`
+/// with `lim1`; `xr2`, `yr2` with `lim2`, which may be empty: then false), the positions read
+/// once: a block's own list and the next block's, tested as the block is predicted.
+#[allow(clippy::too_many_arguments)]
+fn moved_twice(x: &[f64], y: &[f64], xr1: &[f64], yr1: &[f64], lim1: f64, xr2: &[f64], yr2: &[f64], lim2: f64) -> (bool, bool) {
+    let n = x.len();
+    let (y, xr1, yr1) = (&y[..n], &xr1[..n], &yr1[..n]);
+    let (mut a, mut b) = (false, false);
+    if xr2.is_empty() {
+        for k in 0..n {
+            let (dx, dy) = (x[k] - xr1[k], y[k] - yr1[k]);
+            a |= !(dx * dx + dy * dy <= lim1);
+        }
+        return (a, false);
+    }
+    let (xr2, yr2) = (&xr2[..n], &yr2[..n]);
+    for k in 0..n {
+        let (dx, dy) = (x[k] - xr1[k], y[k] - yr1[k]);
+        a |= !(dx * dx + dy * dy <= lim1);
+        let (dx, dy) = (x[k] - xr2[k], y[k] - yr2[k]);
+        b |= !(dx * dx + dy * dy <= lim2);
+    }
+    (a, b)
 }
 }
 
@@ -511,6 +543,10 @@ impl World {
         sk.notes.resize(steps, Note::default());
         sk.kick.clear();
         sk.kick.resize(nb, false);
+        sk.moved_own.clear();
+        sk.moved_own.resize(nb, true);
+        sk.moved_next.clear();
+        sk.moved_next.resize(nb, true);
         // The guard: blocks' x ranges now (each block's images nearest its first sub-grain:
         // blocks at the seam hold sub-grains wrapped to the other side), and every pair of
         // blocks two or more apart (across the seam too) farther apart than cutoff + GUARD.
@@ -710,6 +746,20 @@ impl World {
                 }
             }
         }
+        // The motion tests of the lists that hold the block but the seam's (its own, whose
+        // references of this block follow those of the block before, and the next block's,
+        // which begin with this block's), before either list is used at this step.
+        let (x, y) = (&self.subs.x[r.clone()], &self.subs.y[r.clone()]);
+        let own = &sk.lists[b];
+        let at = if b == 0 { 0 } else { sk.block(b - 1).len() };
+        let (xr1, yr1) = (&own.xr[at..at + r.len()], &own.yr[at..at + r.len()]);
+        let (xr2, yr2, lim2): (&[f64], &[f64], f64) = if b + 1 < sk.nb {
+            let next = &sk.lists[b + 1];
+            (&next.xr[..r.len()], &next.yr[..r.len()], next.lim)
+        } else {
+            (&[], &[], 0.0)
+        };
+        (sk.moved_own[b], sk.moved_next[b]) = moved_twice(x, y, xr1, yr1, own.lim, xr2, yr2, lim2);
         let (a, c) = if inside { (lo, hi) } else { sk.range(&self.subs.x, b) };
         if !(lo <= a && c <= hi) {
             // Widen the block's range if it stays clear of every block two or more away
@@ -759,11 +809,18 @@ impl World {
         let l = &sk.lists[t];
         let lim = l.lim;
         let mut at = 0;
-        let mut stale = false;
-        for r in cov.iter() {
-            let m = r.len();
-            stale |= moved(&x[r.clone()], &y[r.clone()], &l.xr[at..at + m], &l.yr[at..at + m], lim);
-            at += m;
+        // (A block's list by the tests made when its blocks were predicted: `skew_predict`.)
+        let mut stale = match t {
+            0 => sk.moved_own[0],
+            t if t < sk.nb => sk.moved_own[t] | sk.moved_next[t - 1],
+            _ => false,
+        };
+        if t == sk.nb {
+            for r in cov.iter() {
+                let m = r.len();
+                stale |= moved(&x[r.clone()], &y[r.clone()], &l.xr[at..at + m], &l.yr[at..at + m], lim);
+                at += m;
+            }
         }
         if stale {
             self.skew_rebuild(sk, t);
