@@ -13,7 +13,8 @@ use std::mem::MaybeUninit;
 
 /// Write the indices p of the pairs (i[p], j[p]) with d² < r2 or bit p of `active`
 /// (`sim::bits`) into `room`, in order; return how many. All slices have the list's length
-/// but `x`, `y` and `active` (a bit per pair).
+/// but `x`, `y` and `active` (a bit per pair). `shift` None: every shift is +0.0, not read
+/// (the constant 0.0 is added instead: the same bits, a stream fewer).
 ///
 /// Panics unless every index is below `bound` ≤ the length of `x` and `y` (the caller
 /// passes the neighbour list's bound, so the pairs are not checked one by one), and
@@ -23,7 +24,7 @@ pub(crate) fn contacts_into(
     room: &mut [MaybeUninit<u32>],
     i: &[u32],
     j: &[u32],
-    shift: &[f64],
+    shift: Option<&[f64]>,
     active: &[u64],
     x: &[f64],
     y: &[f64],
@@ -31,7 +32,7 @@ pub(crate) fn contacts_into(
     r2: f64,
 ) -> usize {
     let np = i.len();
-    assert!(j.len() == np && shift.len() == np && active.len() == super::bits::words(np) && room.len() >= np);
+    assert!(j.len() == np && shift.is_none_or(|s| s.len() == np) && active.len() == super::bits::words(np) && room.len() >= np);
     assert!(bound as usize <= x.len().min(y.len()) && bound <= i32::MAX as u32);
     debug_assert!(i.iter().chain(j).all(|&k| k < bound));
     let l = List { i, j, shift, active, x, y, r2 };
@@ -39,7 +40,7 @@ pub(crate) fn contacts_into(
     if super::simd::avx2() {
         // SAFETY: AVX2 is present (avx2()); the indices are below bound ≤ len(x), len(y)
         // and fit an i32 (asserted), room has np slots.
-        return unsafe { contacts_avx2(room, &l) };
+        return unsafe { if shift.is_some() { contacts_avx2::<true>(room, &l) } else { contacts_avx2::<false>(room, &l) } };
     }
     // SAFETY: as above for the indices; m ≤ p < np ≤ room's length.
     unsafe { contacts_scalar(room, &l, 0, 0) }
@@ -49,7 +50,8 @@ pub(crate) fn contacts_into(
 struct List<'a> {
     i: &'a [u32],
     j: &'a [u32],
-    shift: &'a [f64],
+    /// None: every shift +0.0.
+    shift: Option<&'a [f64]>,
     active: &'a [u64],
     x: &'a [f64],
     y: &'a [f64],
@@ -65,7 +67,7 @@ unsafe fn contacts_scalar(room: &mut [MaybeUninit<u32>], l: &List, p0: usize, m0
         let (a, b) = (i[p] as usize, j[p] as usize);
         // SAFETY (caller): a, b < len(x), len(y); m ≤ p < room's length.
         unsafe {
-            let rx = x.get_unchecked(a) - x.get_unchecked(b) + shift[p];
+            let rx = x.get_unchecked(a) - x.get_unchecked(b) + shift.map_or(0.0, |s| s[p]);
             let ry = y.get_unchecked(a) - y.get_unchecked(b);
             let keep = (rx * rx + ry * ry < r2) | super::bits::get(active, p);
             room.get_unchecked_mut(m).write(p as u32);
@@ -99,7 +101,7 @@ const PACK: [([i32; 4], u8); 16] = {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn contacts_avx2(room: &mut [MaybeUninit<u32>], l: &List) -> usize {
+unsafe fn contacts_avx2<const SHIFT: bool>(room: &mut [MaybeUninit<u32>], l: &List) -> usize {
     let List { i, j, shift, active, x, y, r2 } = *l;
     use std::arch::x86_64::*;
     let np = i.len();
@@ -120,10 +122,11 @@ unsafe fn contacts_avx2(room: &mut [MaybeUninit<u32>], l: &List) -> usize {
             let ld = |v: *const f64, k0: usize, k1: usize, k2: usize, k3: usize| {
                 _mm256_set_pd(*v.add(k3), *v.add(k2), *v.add(k1), *v.add(k0))
             };
-            let rx = _mm256_add_pd(
-                _mm256_sub_pd(ld(xp, a0, a1, a2, a3), ld(xp, b0, b1, b2, b3)),
-                _mm256_loadu_pd(shift.as_ptr().add(p)),
-            );
+            let sh = match shift {
+                Some(s) if SHIFT => _mm256_loadu_pd(s.as_ptr().add(p)),
+                _ => _mm256_setzero_pd(),
+            };
+            let rx = _mm256_add_pd(_mm256_sub_pd(ld(xp, a0, a1, a2, a3), ld(xp, b0, b1, b2, b3)), sh);
             let ry = _mm256_sub_pd(ld(yp, a0, a1, a2, a3), ld(yp, b0, b1, b2, b3));
             let d2 = _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry));
             let near = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, r2v)) as usize;
@@ -175,16 +178,32 @@ mod tests {
                     })
                     .map(|p| p as u32)
                     .collect();
+                // And the same list with every shift +0.0, given as such and as None (not read).
+                let zeros = vec![0.0; np];
+                let want_zero: Vec<u32> = (0..np)
+                    .filter(|&p| {
+                        let (a, b) = (i[p] as usize, j[p] as usize);
+                        let rx = x[a] - x[b] + 0.0;
+                        let ry = y[a] - y[b];
+                        rx * rx + ry * ry < r2 || mem[p]
+                    })
+                    .map(|p| p as u32)
+                    .collect();
                 let mut got = Vec::new();
                 for wide in [false, true] {
                     crate::sim::simd::set(wide);
-                    let mut room = vec![MaybeUninit::new(u32::MAX); np];
-                    let m = contacts_into(&mut room, &i, &j, &shift, &active, &x, &y, n as u32, r2);
-                    got.push(room[..m].iter().map(|v| unsafe { v.assume_init() }).collect::<Vec<u32>>());
+                    for sh in [Some(&shift[..]), Some(&zeros[..]), None] {
+                        let mut room = vec![MaybeUninit::new(u32::MAX); np];
+                        let m = contacts_into(&mut room, &i, &j, sh, &active, &x, &y, n as u32, r2);
+                        got.push(room[..m].iter().map(|v| unsafe { v.assume_init() }).collect::<Vec<u32>>());
+                    }
                 }
                 crate::sim::simd::set(true);
-                assert_eq!(got[0], want, "scalar, {np} pairs");
-                assert_eq!(got[1], want, "avx2, {np} pairs");
+                for (w, name) in [(0, "scalar"), (3, "avx2")] {
+                    assert_eq!(got[w], want, "{name}, {np} pairs");
+                    assert_eq!(got[w + 1], want_zero, "{name}, {np} pairs, zero shifts");
+                    assert_eq!(got[w + 2], want_zero, "{name}, {np} pairs, shifts not read");
+                }
             }
         }
     }

@@ -1116,8 +1116,8 @@ impl World {
         match (self.ec, self.contact_point, self.order_free) {
             (false, false, false) => self.pair_forces_plain::<false>(),
             (false, false, true) => self.pair_forces_plain::<true>(),
-            (true, false, false) => self.pair_forces_ec::<false>(),
-            (true, false, true) => self.pair_forces_ec::<true>(),
+            (true, false, false) => self.pair_forces_ec::<false>(false),
+            (true, false, true) => self.pair_forces_ec::<true>(false),
             (false, true, _) => self.pair_forces_general::<false>(),
             (true, true, _) => self.pair_forces_general::<true>(),
         }
@@ -1235,7 +1235,9 @@ impl World {
     /// contact (a few in ten: a branch on that test mispredicts), then those pairs, in list
     /// order, get exactly the arithmetic of a single pass (the same sums in the same order).
     /// With `FIXED`, the sums in fixed point (`sim::fixed`).
-    fn pair_forces_ec<const FIXED: bool>(&mut self) {
+    /// With `zero_shift`, every listed shift is +0.0 (a time-skewed block's list away from the
+    /// seam) and is not read: each separation adds the constant 0.0 instead, the same bits.
+    fn pair_forces_ec<const FIXED: bool>(&mut self, zero_shift: bool) {
         let law = self.pair_law;
         let dt = self.dt;
         let r = law.range;
@@ -1258,7 +1260,7 @@ impl World {
             let room = &mut hits.spare_capacity_mut()[..np];
             // Every listed sub-grain index is below the list's bound (checked once there,
             // not per pair: the bounds tests were half this pass's instructions).
-            let m = super::pair_filter::contacts_into(room, pi, pj, shift, active, x, y, nl.bound(), r2);
+            let m = super::pair_filter::contacts_into(room, pi, pj, (!zero_shift).then_some(shift), active, x, y, nl.bound(), r2);
             // SAFETY: contacts_into wrote the first m ≤ np slots.
             unsafe { hits.set_len(m) };
         }
@@ -1277,7 +1279,7 @@ impl World {
                 let p = p as usize;
                 let (i, j) = (pi[p] as usize, pj[p] as usize);
                 assert!(i < n && j < n);
-                c.rx[h] = x[i] - x[j] + shift[p];
+                c.rx[h] = x[i] - x[j] + if zero_shift { 0.0 } else { shift[p] };
                 c.ry[h] = y[i] - y[j];
                 c.vx[h] = vx[i] - vx[j];
                 c.vy[h] = vy[i] - vy[j];

@@ -73,6 +73,8 @@ struct List {
     active: Vec<u64>,
     xr: Vec<f64>,
     yr: Vec<f64>,
+    /// Every shift is +0.0 (a list away from the seam): the pair stage does not read them.
+    zero_shift: bool,
     /// (Squared) how far a covered sub-grain may move before the list is rebuilt: half the
     /// skin it was built with, squared.
     lim: f64,
@@ -256,6 +258,12 @@ fn moved_twice(x: &[f64], y: &[f64], xr1: &[f64], yr1: &[f64], lim1: f64, xr2: &
     }
     (a, b)
 }
+}
+
+/// Whether every value is +0.0 (bit for bit: adding the constant 0.0 then gives what adding
+/// each gives).
+fn all_zero(v: &[f64]) -> bool {
+    v.iter().fold(0u64, |a, &s| a | s.to_bits()) == 0
 }
 
 /// `v` made `n` slots long, keeping what storage it has (the caller sets each slot's n).
@@ -614,6 +622,7 @@ impl World {
         for t in 0..=nb {
             let cov = sk.covered(t);
             let l = &mut sk.lists[t];
+            l.zero_shift = all_zero(&l.shift);
             l.active.resize(bits::words(l.mem.len()), 0);
             for (p, m) in l.mem.iter().enumerate() {
                 if m.active {
@@ -829,7 +838,7 @@ impl World {
         self.swap_pairs(l);
         self.neighbors.set_bound(bound);
         self.fixed_overflow = false;
-        self.pair_forces_ec::<true>();
+        self.pair_forces_ec::<true>(l.zero_shift);
         self.swap_pairs(l);
         let note = &mut sk.notes[step];
         note.overflow |= self.fixed_overflow;
@@ -857,6 +866,7 @@ impl World {
         l.lim = 0.25 * sk.skin * sk.skin;
         let (x, y) = (&self.subs.x, &self.subs.y);
         block_pairs(x, y, own.clone(), lower, with_own, self.width(), self.model.r_g + sk.skin, &mut sk.scratch, &mut l.i, &mut l.j, &mut l.shift);
+        l.zero_shift = all_zero(&l.shift);
         // The old list's contacts, chained by higher sub-grain (every higher index of a list
         // lies in its own block); each new pair takes the memory of the same pair there.
         let old = &sk.lists[t];
