@@ -149,8 +149,10 @@ pub(crate) struct Skew {
     /// Some sub-grain of the block was given an impulse at its current step.
     kick: Vec<bool>,
     /// Some sub-grain of the block has moved too far from its own list's references, or from
-    /// the next block's list's (as found when the block was last predicted: neither list is
-    /// rebuilt before it is next used).
+    /// the next block's list's, as found when the block was last predicted (at step k). Neither
+    /// list is rebuilt before its pairs at step k use the flag: a list is rebuilt only by its
+    /// own pair task, and its task at k − 1 came before the block's correction at k − 1, which
+    /// came before the block's prediction at k (any schedule keeps these dependencies).
     moved_own: Vec<bool>,
     moved_next: Vec<bool>,
     /// The window's numbering: its index p is the scene's `order[p]`.
