@@ -241,6 +241,13 @@ dispatch! {
 /// `fixed`, `sfx`, `sfy` hold fixed-point sums (`sim::fixed`), turned into their values in
 /// place as they are read. Grains `lo..hi` only (a time-skewed step corrects a block at a
 /// time).
+///
+/// With `impulses` (fixed-point sums too, so `fixed` must hold; a time-skewed block with
+/// impulses, which otherwise took a second pass over them), the grains' impulses are applied
+/// in the same pass: each grain whose impulse sums are not both zero gets v += j/m, as
+/// `World::apply_impulses` gives it (a grain with none is untouched), and the sums are
+/// zeroed. The result is the finiteness of the corrected velocities before the impulses, as
+/// the plain step tests them.
 #[allow(clippy::too_many_arguments)]
 pub fn verlet_body_correct_monomers_lean(
     g: &mut Grains,
@@ -248,6 +255,7 @@ pub fn verlet_body_correct_monomers_lean(
     sfy: &mut [f64],
     svx: &[f64],
     svy: &[f64],
+    impulses: Option<(&mut [f64], &mut [f64])>,
     b: BodyTerms,
     dt: f64,
     m: f64,
@@ -259,104 +267,87 @@ pub fn verlet_body_correct_monomers_lean(
     let h = 0.5 * dt;
     let (sfx, sfy, svx, svy) = (&mut sfx[lo..hi], &mut sfy[lo..hi], &svx[lo..hi], &svy[lo..hi]);
     let (vx, vy, ax, ay) = (&mut g.vx[lo..hi], &mut g.vy[lo..hi], &mut g.ax[lo..hi], &mut g.ay[lo..hi]);
-    let n = hi - lo;
-    let (sfy, svx, svy, vx, vy, ax, ay) = (&mut sfy[..n], &svx[..n], &svy[..n], &mut vx[..n], &mut vy[..n], &mut ax[..n], &mut ay[..n]);
-    let sfx = &mut sfx[..n];
-    let mut acc = 0u64;
-    // (Three loops, so that none tests `fixed` or the sums' size per grain.)
-    macro_rules! body {
-        ($value:expr) => {
-            for k in 0..n {
-                sfx[k] = $value(sfx[k]);
-                sfy[k] = $value(sfy[k]);
-                let (fxk, fyk) = b.force(sfx[k], sfy[k], m, svx[k], svy[k]);
-                let anx = fxk * inv;
-                vx[k] += (ax[k] + anx) * h;
-                ax[k] = anx;
-                let any = fyk * inv;
-                vy[k] += (ay[k] + any) * h;
-                ay[k] = any;
-                acc |= finite_word(vx[k]) | finite_word(vy[k]);
+    let mut l = LeanBlock { sfx, sfy, svx, svy, vx, vy, ax, ay, b, h, m, inv };
+    let small_words = |v: &[f64]| v.iter().fold(0u64, |a, &v| a | super::fixed::small_word(v));
+    // (One loop per case, so that none tests `fixed`, the impulses or the sums' size per
+    // grain. The sums' values by the vector path when every one is small, always short of a
+    // blow-up: a term is below 2⁵⁰ in magnitude; by the exact conversion otherwise.)
+    let acc = match impulses {
+        None if !fixed => l.correct::<false>(&mut [], &mut [], |v| v),
+        None => {
+            if super::fixed::all_small(small_words(l.sfx) | small_words(l.sfy)) {
+                l.correct::<false>(&mut [], &mut [], super::fixed::value_small)
+            } else {
+                l.correct::<false>(&mut [], &mut [], super::fixed::value)
             }
-        };
-    }
-    if fixed {
-        // The sums' values by the vector path when every one is small (always, short of a
-        // blow-up: a term is below 2⁵⁰ in magnitude), by the exact conversion otherwise.
-        let small = sfx.iter().fold(0u64, |a, &v| a | super::fixed::small_word(v)) | sfy.iter().fold(0u64, |a, &v| a | super::fixed::small_word(v));
-        if super::fixed::all_small(small) {
-            body!(super::fixed::value_small);
-        } else {
-            body!(super::fixed::value);
         }
-    } else {
-        body!(|v: f64| v);
-    }
+        Some((sjx, sjy)) => {
+            assert!(fixed, "impulses are applied in the corrector's pass for fixed-point sums only");
+            let (sjx, sjy) = (&mut sjx[lo..hi], &mut sjy[lo..hi]);
+            if super::fixed::all_small(small_words(l.sfx) | small_words(l.sfy) | small_words(sjx) | small_words(sjy)) {
+                l.correct::<true>(sjx, sjy, super::fixed::value_small)
+            } else {
+                l.correct::<true>(sjx, sjy, super::fixed::value)
+            }
+        }
+    };
     !any_non_finite(acc)
 }
 }
 
-dispatch! {
-/// [`verlet_body_correct_monomers_lean`] with fixed-point sums, then the grains' impulses in
-/// the same pass: each grain whose impulse sums (`sjx`, `sjy`, fixed-point) are not both zero
-/// gets v += j/m, as `World::apply_impulses` gives it (a grain with none is untouched: a
-/// −0.0 velocity stays −0.0), and the sums are zeroed. The result is the finiteness of the
-/// corrected velocities before the impulses, as the plain step tests them. For a time-skewed
-/// block with impulses, which otherwise took a second pass over its sums.
-#[allow(clippy::too_many_arguments)]
-pub fn verlet_body_correct_monomers_lean_kick(
-    g: &mut Grains,
-    sfx: &mut [f64],
-    sfy: &mut [f64],
-    svx: &[f64],
-    svy: &[f64],
-    sjx: &mut [f64],
-    sjy: &mut [f64],
+/// One block of [`verlet_body_correct_monomers_lean`]: its slices (each of the block's
+/// length) and constants.
+struct LeanBlock<'a> {
+    sfx: &'a mut [f64],
+    sfy: &'a mut [f64],
+    svx: &'a [f64],
+    svy: &'a [f64],
+    vx: &'a mut [f64],
+    vy: &'a mut [f64],
+    ax: &'a mut [f64],
+    ay: &'a mut [f64],
     b: BodyTerms,
-    dt: f64,
+    h: f64,
     m: f64,
     inv: f64,
-    lo: usize,
-    hi: usize,
-) -> bool {
-    let h = 0.5 * dt;
-    let (sfx, sfy, svx, svy) = (&mut sfx[lo..hi], &mut sfy[lo..hi], &svx[lo..hi], &svy[lo..hi]);
-    let (sjx, sjy) = (&mut sjx[lo..hi], &mut sjy[lo..hi]);
-    let (vx, vy, ax, ay) = (&mut g.vx[lo..hi], &mut g.vy[lo..hi], &mut g.ax[lo..hi], &mut g.ay[lo..hi]);
-    let n = hi - lo;
-    let (sfy, svx, svy, vx, vy, ax, ay) = (&mut sfy[..n], &svx[..n], &svy[..n], &mut vx[..n], &mut vy[..n], &mut ax[..n], &mut ay[..n]);
-    let (sfx, sjx, sjy) = (&mut sfx[..n], &mut sjx[..n], &mut sjy[..n]);
-    let mut acc = 0u64;
-    macro_rules! body {
-        ($value:expr) => {
-            for k in 0..n {
-                sfx[k] = $value(sfx[k]);
-                sfy[k] = $value(sfy[k]);
-                let (fxk, fyk) = b.force(sfx[k], sfy[k], m, svx[k], svy[k]);
-                let anx = fxk * inv;
-                let wx = vx[k] + (ax[k] + anx) * h;
-                ax[k] = anx;
-                let any = fyk * inv;
-                let wy = vy[k] + (ay[k] + any) * h;
-                ay[k] = any;
-                acc |= finite_word(wx) | finite_word(wy);
+}
+
+impl LeanBlock<'_> {
+    /// The corrector's loop, the sums read by `value`, with the impulses `sjx`, `sjy` if
+    /// `KICK` (unread otherwise); the or of the new velocities' [`finite_word`]s.
+    #[inline(always)]
+    fn correct<const KICK: bool>(&mut self, sjx: &mut [f64], sjy: &mut [f64], value: impl Fn(f64) -> f64) -> u64 {
+        let n = self.vx.len();
+        let (sfx, sfy, svx, svy) = (&mut self.sfx[..n], &mut self.sfy[..n], &self.svx[..n], &self.svy[..n]);
+        let (vx, vy, ax, ay) = (&mut self.vx[..n], &mut self.vy[..n], &mut self.ax[..n], &mut self.ay[..n]);
+        let (b, h, m, inv) = (self.b, self.h, self.m, self.inv);
+        let (sjx, sjy) = if KICK { (&mut sjx[..n], &mut sjy[..n]) } else { (sjx, sjy) };
+        let mut acc = 0u64;
+        for k in 0..n {
+            sfx[k] = value(sfx[k]);
+            sfy[k] = value(sfy[k]);
+            let (fxk, fyk) = b.force(sfx[k], sfy[k], m, svx[k], svy[k]);
+            let anx = fxk * inv;
+            let wx = vx[k] + (ax[k] + anx) * h;
+            ax[k] = anx;
+            let any = fyk * inv;
+            let wy = vy[k] + (ay[k] + any) * h;
+            ay[k] = any;
+            acc |= finite_word(wx) | finite_word(wy);
+            if KICK {
                 let kicked = (sjx[k].to_bits() | sjy[k].to_bits()) != 0;
-                let (jx, jy) = ($value(sjx[k]), $value(sjy[k]));
+                let (jx, jy) = (value(sjx[k]), value(sjy[k]));
                 vx[k] = if kicked { wx + jx * inv } else { wx };
                 vy[k] = if kicked { wy + jy * inv } else { wy };
                 sjx[k] = 0.0;
                 sjy[k] = 0.0;
+            } else {
+                vx[k] = wx;
+                vy[k] = wy;
             }
-        };
+        }
+        acc
     }
-    let small = [&*sfx, &*sfy, &*sjx, &*sjy].iter().fold(0u64, |a, v| v.iter().fold(a, |a, &v| a | super::fixed::small_word(v)));
-    if super::fixed::all_small(small) {
-        body!(super::fixed::value_small);
-    } else {
-        body!(super::fixed::value);
-    }
-    !any_non_finite(acc)
-}
 }
 
 /// One degree of freedom of [`verlet_correct`] (separate slice arguments: see
@@ -522,7 +513,7 @@ mod tests {
                 want.vy[k] += (want.ay[k] + any) * h;
                 want.ay[k] = any;
             }
-            let ok = verlet_body_correct_monomers_lean(&mut g, &mut sfx, &mut sfy, &svx, &svy, b, dt, m, inv, true, lo, hi);
+            let ok = verlet_body_correct_monomers_lean(&mut g, &mut sfx, &mut sfy, &svx, &svy, None, b, dt, m, inv, true, lo, hi);
             assert_eq!(ok, case != 2, "case {case}");
             let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits());
             assert!(same(&sfx, &wfx) && same(&sfy, &wfy), "case {case}: values");
@@ -567,7 +558,7 @@ mod tests {
             let (mut sjx, mut sjy) = (slots(&qx), slots(&qy));
             let (mut want, mut wfx, mut wfy) = (g.clone(), sfx.clone(), sfy.clone());
             let (mut wjx, mut wjy) = (sjx.clone(), sjy.clone());
-            let want_ok = verlet_body_correct_monomers_lean(&mut want, &mut wfx, &mut wfy, &svx, &svy, b, dt, m, inv, true, lo, hi);
+            let want_ok = verlet_body_correct_monomers_lean(&mut want, &mut wfx, &mut wfy, &svx, &svy, None, b, dt, m, inv, true, lo, hi);
             for k in lo..hi {
                 let (jx, jy) = (fixed::value(wjx[k]), fixed::value(wjy[k]));
                 wjx[k] = 0.0;
@@ -578,7 +569,7 @@ mod tests {
                 want.vx[k] += jx * inv;
                 want.vy[k] += jy * inv;
             }
-            let ok = verlet_body_correct_monomers_lean_kick(&mut g, &mut sfx, &mut sfy, &svx, &svy, &mut sjx, &mut sjy, b, dt, m, inv, lo, hi);
+            let ok = verlet_body_correct_monomers_lean(&mut g, &mut sfx, &mut sfy, &svx, &svy, Some((&mut sjx, &mut sjy)), b, dt, m, inv, true, lo, hi);
             assert_eq!((ok, want_ok), (case != 2, case != 2), "case {case}");
             let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits());
             assert!(same(&sfx, &wfx) && same(&sfy, &wfy), "case {case}: values");

@@ -786,7 +786,7 @@ impl World {
             match lean {
                 Some((m, inv)) => {
                     let (fixed, n) = (self.order_free, g.len());
-                    integrate::verlet_body_correct_monomers_lean(g, &mut s.fx, &mut s.fy, &s.vx, &s.vy, b, dt, m, inv, fixed, 0, n)
+                    integrate::verlet_body_correct_monomers_lean(g, &mut s.fx, &mut s.fy, &s.vx, &s.vy, None, b, dt, m, inv, fixed, 0, n)
                 }
                 None => integrate::verlet_body_correct_monomers(g, &s.fx, &s.fy, b, dt),
             }
@@ -1970,8 +1970,9 @@ pub(crate) fn wrap_into(x: f64, width: f64) -> Option<(f64, i64)> {
     Some(if w >= width { (w - width, im as i64 + 1) } else { (w, im as i64) })
 }
 
-/// The impulse (`jx`, `jy`) on sub-grain k applied to its grain's velocities (the impulse
-/// stage's arithmetic, here and in a time-skewed window's).
+/// The impulse (`jx`, `jy`) on sub-grain k applied to its grain's velocities: the impulse
+/// stage's arithmetic, which `integrate::verlet_body_correct_monomers_lean` repeats in its
+/// pass for a time-skewed block.
 #[inline(always)]
 fn kick_grain(g: &mut Grains, s: &Subs, k: usize, jx: f64, jy: f64) {
     let gi = s.grain[k] as usize;

@@ -241,17 +241,12 @@ dispatch! {
 /// once: a block's own list and the next block's, tested as the block is predicted.
 #[allow(clippy::too_many_arguments)]
 fn moved_twice(x: &[f64], y: &[f64], xr1: &[f64], yr1: &[f64], lim1: f64, xr2: &[f64], yr2: &[f64], lim2: f64) -> (bool, bool) {
-    let n = x.len();
-    let (y, xr1, yr1) = (&y[..n], &xr1[..n], &yr1[..n]);
-    let (mut a, mut b) = (false, false);
     if xr2.is_empty() {
-        for k in 0..n {
-            let (dx, dy) = (x[k] - xr1[k], y[k] - yr1[k]);
-            a |= !(dx * dx + dy * dy <= lim1);
-        }
-        return (a, false);
+        return (moved(x, y, xr1, yr1, lim1), false);
     }
-    let (xr2, yr2) = (&xr2[..n], &yr2[..n]);
+    let n = x.len();
+    let (y, xr1, yr1, xr2, yr2) = (&y[..n], &xr1[..n], &yr1[..n], &xr2[..n], &yr2[..n]);
+    let (mut a, mut b) = (false, false);
     for k in 0..n {
         let (dx, dy) = (x[k] - xr1[k], y[k] - yr1[k]);
         a |= !(dx * dx + dy * dy <= lim1);
@@ -971,11 +966,8 @@ impl World {
         // With impulses (all of this block's are in: its pairs, the next block's and the
         // seam's, and its base events), the corrector applies them in its pass, as
         // `apply_impulses` gives them.
-        let ok = if kicked {
-            integrate::verlet_body_correct_monomers_lean_kick(g, &mut s.fx, &mut s.fy, &s.vx, &s.vy, &mut s.jx, &mut s.jy, body, self.dt, m, inv, r.start, r.end)
-        } else {
-            integrate::verlet_body_correct_monomers_lean(g, &mut s.fx, &mut s.fy, &s.vx, &s.vy, body, self.dt, m, inv, true, r.start, r.end)
-        };
+        let impulses = kicked.then_some((&mut s.jx[..], &mut s.jy[..]));
+        let ok = integrate::verlet_body_correct_monomers_lean(g, &mut s.fx, &mut s.fy, &s.vx, &s.vy, impulses, body, self.dt, m, inv, true, r.start, r.end);
         if !ok && note.bad.is_none() {
             note.bad = r.clone().find(|&k| !(g.vx[k].is_finite() && g.vy[k].is_finite()));
         }
