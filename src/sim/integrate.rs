@@ -326,28 +326,211 @@ impl LeanBlock<'_> {
         for k in 0..n {
             sfx[k] = value(sfx[k]);
             sfy[k] = value(sfy[k]);
-            let (fxk, fyk) = b.force(sfx[k], sfy[k], m, svx[k], svy[k]);
-            let anx = fxk * inv;
-            let wx = vx[k] + (ax[k] + anx) * h;
-            ax[k] = anx;
-            let any = fyk * inv;
-            let wy = vy[k] + (ay[k] + any) * h;
-            ay[k] = any;
-            acc |= finite_word(wx) | finite_word(wy);
+            let (j, jy) = if KICK { (sjx[k], sjy[k]) } else { (0.0, 0.0) };
+            let c = lean_correct_one::<KICK>(b, h, m, inv, sfx[k], sfy[k], svx[k], svy[k], vx[k], vy[k], ax[k], ay[k], j, jy, &value);
+            (vx[k], vy[k], ax[k], ay[k]) = (c.vx, c.vy, c.ax, c.ay);
+            acc |= c.finite;
             if KICK {
-                let kicked = (sjx[k].to_bits() | sjy[k].to_bits()) != 0;
-                let (jx, jy) = (value(sjx[k]), value(sjy[k]));
-                vx[k] = if kicked { wx + jx * inv } else { wx };
-                vy[k] = if kicked { wy + jy * inv } else { wy };
                 sjx[k] = 0.0;
                 sjy[k] = 0.0;
-            } else {
-                vx[k] = wx;
-                vy[k] = wy;
             }
         }
         acc
     }
+}
+
+/// One grain's step of the lean corrector: its new velocity and acceleration and the
+/// [`finite_word`]s of the velocity before its impulse.
+struct Corrected {
+    vx: f64,
+    vy: f64,
+    ax: f64,
+    ay: f64,
+    finite: u64,
+}
+
+/// The arithmetic of [`LeanBlock::correct`] for one grain: the contact force's values `fx`,
+/// `fy`, the predicted velocity (`svx`, `svy`), the velocity and acceleration before; with
+/// `KICK`, the impulse sums' slots `sjx`, `sjy` (v += j/m where they are not both zero).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn lean_correct_one<const KICK: bool>(
+    b: BodyTerms,
+    h: f64,
+    m: f64,
+    inv: f64,
+    fx: f64,
+    fy: f64,
+    svx: f64,
+    svy: f64,
+    vx: f64,
+    vy: f64,
+    ax: f64,
+    ay: f64,
+    sjx: f64,
+    sjy: f64,
+    value: &impl Fn(f64) -> f64,
+) -> Corrected {
+    let (fxk, fyk) = b.force(fx, fy, m, svx, svy);
+    let anx = fxk * inv;
+    let wx = vx + (ax + anx) * h;
+    let any = fyk * inv;
+    let wy = vy + (ay + any) * h;
+    let finite = finite_word(wx) | finite_word(wy);
+    let (vx, vy) = if KICK {
+        let kicked = (sjx.to_bits() | sjy.to_bits()) != 0;
+        let (jx, jy) = (value(sjx), value(sjy));
+        (if kicked { wx + jx * inv } else { wx }, if kicked { wy + jy * inv } else { wy })
+    } else {
+        (wx, wy)
+    };
+    Corrected { vx, vy, ax: anx, ay: any, finite }
+}
+
+/// What [`verlet_correct_predict_monomers_lean`] found: whether every corrected velocity is
+/// finite, whether every predicted x lies in the range asked, and the motion tests against
+/// the two lists' references.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct CorrectPredict {
+    pub finite: bool,
+    pub inside: bool,
+    pub moved: (bool, bool),
+}
+
+/// The reference positions and limits of a block's two motion tests (`sim::world::skew`'s
+/// `moved_twice`): its own list's (`xr1`, `yr1`, `lim1`) and the next block's.
+#[derive(Clone, Copy)]
+pub(crate) struct Refs<'a> {
+    pub xr1: &'a [f64],
+    pub yr1: &'a [f64],
+    pub lim1: f64,
+    pub xr2: &'a [f64],
+    pub yr2: &'a [f64],
+    pub lim2: f64,
+}
+
+dispatch! {
+/// A time-skewed block's corrector at one step and its prediction to the next in one pass
+/// (`sim::world::skew`: the two are consecutive tasks of a wavefront's diagonal, with nothing
+/// between them that reads the block): for grains `lo..hi` of a lean monomer world with
+/// fixed-point sums, [`verlet_body_correct_monomers_lean`] (with `kick`, the impulses),
+/// then [`predict_monomers_block_skew`] with its range [`l0`, `h0`], then the motion tests of
+/// the block against `refs` (`moved_twice`). Per grain the same arithmetic in the same
+/// order as the three passes, so the same bits; the state is read once instead of three
+/// times. The force sums are left zero, as the prediction leaves them.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn verlet_correct_predict_monomers_lean(
+    g: &mut Grains,
+    s: &mut Subs,
+    kick: bool,
+    b: BodyTerms,
+    dt: f64,
+    m: f64,
+    inv: f64,
+    lo: usize,
+    hi: usize,
+    l0: f64,
+    h0: f64,
+    refs: Refs,
+) -> CorrectPredict {
+    let small = |v: &[f64]| v[lo..hi].iter().fold(0u64, |a, &v| a | super::fixed::small_word(v));
+    let mut words = small(&s.fx) | small(&s.fy);
+    if kick {
+        words |= small(&s.jx) | small(&s.jy);
+    }
+    let fast = super::fixed::all_small(words);
+    let c = Consts { b, dt, m, inv, l0, h0, lim1: refs.lim1, lim2: refs.lim2 };
+    let n = hi - lo;
+    let (sfx, sfy, svx, svy) = (&mut s.fx[lo..hi], &mut s.fy[lo..hi], &mut s.vx[lo..hi], &mut s.vy[lo..hi]);
+    let (sx, sy, sjx, sjy) = (&mut s.x[lo..hi], &mut s.y[lo..hi], &mut s.jx[lo..hi], &mut s.jy[lo..hi]);
+    let (vx, vy, ax, ay) = (&mut g.vx[lo..hi], &mut g.vy[lo..hi], &mut g.ax[lo..hi], &mut g.ay[lo..hi]);
+    let (gx, gy) = (&mut g.x[lo..hi], &mut g.y[lo..hi]);
+    let (xr1, yr1, xr2, yr2) = (&refs.xr1[..n], &refs.yr1[..n], &refs.xr2[..n], &refs.yr2[..n]);
+    use super::fixed::{value, value_small};
+    let (acc, inside, moved) = match (kick, fast) {
+        (false, true) => correct_predict::<false>(c, sfx, sfy, svx, svy, sx, sy, sjx, sjy, vx, vy, ax, ay, gx, gy, xr1, yr1, xr2, yr2, value_small),
+        (false, false) => correct_predict::<false>(c, sfx, sfy, svx, svy, sx, sy, sjx, sjy, vx, vy, ax, ay, gx, gy, xr1, yr1, xr2, yr2, value),
+        (true, true) => correct_predict::<true>(c, sfx, sfy, svx, svy, sx, sy, sjx, sjy, vx, vy, ax, ay, gx, gy, xr1, yr1, xr2, yr2, value_small),
+        (true, false) => correct_predict::<true>(c, sfx, sfy, svx, svy, sx, sy, sjx, sjy, vx, vy, ax, ay, gx, gy, xr1, yr1, xr2, yr2, value),
+    };
+    CorrectPredict { finite: !any_non_finite(acc), inside: inside == n, moved }
+}
+}
+
+/// The constants of [`correct_predict`].
+#[derive(Clone, Copy)]
+struct Consts {
+    b: BodyTerms,
+    dt: f64,
+    m: f64,
+    inv: f64,
+    l0: f64,
+    h0: f64,
+    lim1: f64,
+    lim2: f64,
+}
+
+/// The loop of [`verlet_correct_predict_monomers_lean`], one per case (impulses or not, the
+/// sums read by `value`), over one block's slices (each a separate argument, so that the
+/// compiler knows they do not overlap and the loop vectorises); the or of the corrected
+/// velocities' [`finite_word`]s, how many predicted x lie in the range and the two motion
+/// tests.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn correct_predict<const KICK: bool>(
+    c: Consts,
+    sfx: &mut [f64],
+    sfy: &mut [f64],
+    svx: &mut [f64],
+    svy: &mut [f64],
+    sx: &mut [f64],
+    sy: &mut [f64],
+    sjx: &mut [f64],
+    sjy: &mut [f64],
+    vx: &mut [f64],
+    vy: &mut [f64],
+    ax: &mut [f64],
+    ay: &mut [f64],
+    gx: &mut [f64],
+    gy: &mut [f64],
+    xr1: &[f64],
+    yr1: &[f64],
+    xr2: &[f64],
+    yr2: &[f64],
+    value: impl Fn(f64) -> f64,
+) -> (u64, usize, (bool, bool)) {
+    let n = vx.len();
+    let Consts { b, dt, m, inv, l0, h0, lim1, lim2 } = c;
+    let (h, hh) = (0.5 * dt, 0.5 * dt * dt);
+    let (sfx, sfy, svx, svy, sx, sy, sjx, sjy) = (&mut sfx[..n], &mut sfy[..n], &mut svx[..n], &mut svy[..n], &mut sx[..n], &mut sy[..n], &mut sjx[..n], &mut sjy[..n]);
+    let (vy, ax, ay, gx, gy) = (&mut vy[..n], &mut ax[..n], &mut ay[..n], &mut gx[..n], &mut gy[..n]);
+    let (xr1, yr1, xr2, yr2) = (&xr1[..n], &yr1[..n], &xr2[..n], &yr2[..n]);
+    // (The motion tests as integer ors: a `bool` or-ed per element is packed into bytes
+    // every iteration.)
+    let (mut acc, mut inside, mut m1, mut m2) = (0u64, 0u64, 0u64, 0u64);
+    for k in 0..n {
+        let (j, jy) = if KICK { (sjx[k], sjy[k]) } else { (0.0, 0.0) };
+        let c = lean_correct_one::<KICK>(b, h, m, inv, value(sfx[k]), value(sfy[k]), svx[k], svy[k], vx[k], vy[k], ax[k], ay[k], j, jy, &value);
+        acc |= c.finite;
+        if KICK {
+            sjx[k] = 0.0;
+            sjy[k] = 0.0;
+        }
+        (vx[k], vy[k], ax[k], ay[k]) = (c.vx, c.vy, c.ax, c.ay);
+        sfx[k] = 0.0;
+        sfy[k] = 0.0;
+        // The prediction (`predict_dof_into`) from the corrected state.
+        let xn = gx[k] + (c.vx * dt + c.ax * hh);
+        let yn = gy[k] + (c.vy * dt + c.ay * hh);
+        (gx[k], sx[k], svx[k]) = (xn, xn, c.vx + c.ax * dt);
+        (gy[k], sy[k], svy[k]) = (yn, yn, c.vy + c.ay * dt);
+        inside += ((l0 <= xn) & (xn <= h0)) as u64;
+        let (dx, dy) = (xn - xr1[k], yn - yr1[k]);
+        m1 |= !(dx * dx + dy * dy <= lim1) as u64;
+        let (dx, dy) = (xn - xr2[k], yn - yr2[k]);
+        m2 |= !(dx * dx + dy * dy <= lim2) as u64;
+    }
+    (acc, inside as usize, (m1 != 0, m2 != 0))
 }
 
 /// One degree of freedom of [`verlet_correct`] (separate slice arguments: see
@@ -577,6 +760,93 @@ mod tests {
             assert!(same(&g.ax, &want.ax) && same(&g.ay, &want.ay), "case {case}: accelerations");
             assert!(same(&sjx, &wjx) && same(&sjy, &wjy), "case {case}: impulse sums");
             assert!(sjx[..lo].iter().chain(&sjx[hi..]).any(|&v| v != 0.0), "case {case}: the test has impulses outside the block");
+        }
+    }
+
+    /// The skewed block's fused corrector and prediction gives, to the bit, what the
+    /// corrector (with or without impulses), the prediction and the two motion tests give
+    /// one after the other: with small and large sums (the exact path), a non-finite velocity,
+    /// sub-grains outside the range and sub-grains past either list's limit.
+    #[test]
+    fn the_fused_corrector_and_prediction_are_the_three_passes() {
+        let n = 41;
+        let (lo, hi) = (5, 38);
+        let b = BodyTerms { grav: 0.05, c: 0.3, v_frame: -0.01 };
+        let (dt, m, inv) = (0.001, 4.0, 0.25);
+        let slots = |q: &[i64]| -> Vec<f64> { q.iter().map(|&v| f64::from_bits(v as u64)).collect() };
+        let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits());
+        for case in 0..8 {
+            let (kick, large, nan, far) = (case & 1 != 0, case & 2 != 0, case == 4, case & 4 != 0);
+            let mut g = Grains::default();
+            g.x = (0..n).map(|k| 0.3 * k as f64 - 0.7).collect();
+            g.y = (0..n).map(|k| 1.0 + 0.05 * (k % 7) as f64).collect();
+            g.vx = (0..n).map(|k| 0.07 * k as f64 - 1.3).collect();
+            g.vy = (0..n).map(|k| 0.2 - 0.01 * k as f64).collect();
+            g.ax = (0..n).map(|k| 0.03 * (k % 3) as f64).collect();
+            g.ay = (0..n).map(|k| -0.01 * (k % 4) as f64).collect();
+            (g.pvx, g.pvy) = (vec![0.0; n], vec![0.0; n]);
+            let mut s = Subs { x: g.x.clone(), y: g.y.clone(), ..Subs::default() };
+            s.vx = (0..n).map(|k| 0.1 - 0.02 * k as f64).collect();
+            s.vy = (0..n).map(|k| 0.03 * k as f64).collect();
+            s.fx = slots(&(0..n).map(|k| (k as i64 - 20) * 111_111_111_111).collect::<Vec<_>>());
+            s.fy = slots(&(0..n).map(|k| (3 - k as i64) * 77_777_777_777).collect::<Vec<_>>());
+            let qx: Vec<i64> = (0..n).map(|k| if k % 4 == 1 || k % 4 == 3 { (k as i64 - 17) * 5_432_109_876 + 1 } else { 0 }).collect();
+            let qy: Vec<i64> = (0..n).map(|k| if k % 4 >= 2 { (11 - k as i64) * 3_210_987_654 - 1 } else { 0 }).collect();
+            (s.jx, s.jy) = (slots(&qx), slots(&qy));
+            if large {
+                s.fy[17] = f64::from_bits((1i64 << 53) as u64);
+            }
+            if nan {
+                g.vy[22] = f64::NAN;
+            }
+            // References behind the predicted positions, by more than the second list's limit
+            // for the first list and less for the second; with `far`, one sub-grain past the
+            // first list's limit and another past the second's but not the first's (each test
+            // by its own limit).
+            let m0 = hi - lo;
+            let mut xr1: Vec<f64> = (lo..hi).map(|k| g.x[k] - 0.15).collect();
+            let yr1: Vec<f64> = (lo..hi).map(|k| g.y[k]).collect();
+            let xr2: Vec<f64> = (lo..hi).map(|k| g.x[k] - 0.001).collect();
+            let mut yr2 = yr1.clone();
+            if far {
+                xr1[3] -= 0.2;
+                yr2[m0 - 2] += 0.141;
+            }
+            let (lim1, lim2) = (0.05, 0.01);
+            let (l0, h0) = (0.0, if far { 9.0 } else { 100.0 });
+            let (mut wg, mut ws) = (g.clone(), s.clone());
+            let impulses = kick.then_some((&mut ws.jx[..], &mut ws.jy[..]));
+            let want_ok = verlet_body_correct_monomers_lean(&mut wg, &mut ws.fx, &mut ws.fy, &ws.vx, &ws.vy, impulses, b, dt, m, inv, true, lo, hi);
+            let want_inside = predict_monomers_block_skew(&mut wg, &mut ws, dt, lo, hi, l0, h0);
+            let moved = |xr: &[f64], yr: &[f64], lim: f64| {
+                (lo..hi).any(|k| {
+                    let (dx, dy) = (ws.x[k] - xr[k - lo], ws.y[k] - yr[k - lo]);
+                    !(dx * dx + dy * dy <= lim)
+                })
+            };
+            let want = CorrectPredict { finite: want_ok, inside: want_inside, moved: (moved(&xr1, &yr1, lim1), moved(&xr2, &yr2, lim2)) };
+            let refs = Refs { xr1: &xr1, yr1: &yr1, lim1, xr2: &xr2, yr2: &yr2, lim2 };
+            let got = verlet_correct_predict_monomers_lean(&mut g, &mut s, kick, b, dt, m, inv, lo, hi, l0, h0, refs);
+            assert_eq!(got, want, "case {case}");
+            assert_eq!((want.finite, want.inside, want.moved), (!nan, !far, (far, far)), "case {case}: the case tests what it says");
+            for (name, a, w) in [
+                ("x", &g.x, &wg.x),
+                ("y", &g.y, &wg.y),
+                ("vx", &g.vx, &wg.vx),
+                ("vy", &g.vy, &wg.vy),
+                ("ax", &g.ax, &wg.ax),
+                ("ay", &g.ay, &wg.ay),
+                ("sx", &s.x, &ws.x),
+                ("sy", &s.y, &ws.y),
+                ("svx", &s.vx, &ws.vx),
+                ("svy", &s.vy, &ws.vy),
+                ("sfx", &s.fx, &ws.fx),
+                ("sfy", &s.fy, &ws.fy),
+                ("sjx", &s.jx, &ws.jx),
+                ("sjy", &s.jy, &ws.jy),
+            ] {
+                assert!(same(a, w), "case {case}: {name}");
+            }
         }
     }
 }

@@ -31,6 +31,7 @@
 //! left is the window's, not that step's).
 
 use super::*;
+use crate::sim::integrate::Refs;
 use crate::sim::neighbors::MOTION_BLOCK;
 use crate::sim::simd::dispatch;
 use crate::sim::strip::{StripScratch, block_pairs};
@@ -697,20 +698,31 @@ impl World {
         let inside = |b: usize, lo: usize, hi: isize| b >= lo && (b as isize) <= hi;
         for diag in 0..nb + ks - 1 {
             // Ascending k: task (b + 1, k − 1), on the same diagonal, comes before (b, k).
+            // Block b − 1, corrected at the end of task (b, k), is predicted at the start of
+            // the next, (b − 1, k + 1) (the same condition): the two in one pass unless the
+            // wavefront ends or the prediction wraps (`skew_correct_predict`).
+            let mut predicted = false;
             for k in 0..ks {
                 let Some(b) = diag.checked_sub(k) else { break };
                 if b >= nb {
                     continue;
                 }
                 let top = nb as isize - 1 - k as isize;
-                if inside(b, k, top) {
+                if inside(b, k, top) && !std::mem::take(&mut predicted) {
                     self.skew_predict(sk, b, first + k);
                 }
+                debug_assert!(!predicted);
                 if inside(b, k + 1, top) {
                     self.skew_pairs(sk, b, first + k);
                 }
                 if b >= 1 && inside(b - 1, k + 1, top - 1) {
-                    self.skew_correct(sk, b - 1, first + k);
+                    let t = first + k;
+                    if k + 1 < ks && !self.wraps_at(self.step + t as u64 + 2) {
+                        self.skew_correct_predict(sk, b - 1, t);
+                        predicted = true;
+                    } else {
+                        self.skew_correct(sk, b - 1, t);
+                    }
                 }
             }
         }
@@ -756,16 +768,31 @@ impl World {
         // references of this block follow those of the block before, and the next block's,
         // which begin with this block's), before either list is used at this step.
         let (x, y) = (&self.subs.x[r.clone()], &self.subs.y[r.clone()]);
+        let Refs { xr1, yr1, lim1, xr2, yr2, lim2 } = Self::skew_refs(sk, b);
+        (sk.moved_own[b], sk.moved_next[b]) = moved_twice(x, y, xr1, yr1, lim1, xr2, yr2, lim2);
+        self.skew_keep_range(sk, b, inside);
+    }
+
+    /// The references of block b's two motion tests: its own list's and (if b is not the
+    /// last block) the next block's, whose first sub-grains are b's.
+    fn skew_refs(sk: &Skew, b: usize) -> Refs<'_> {
+        let n = sk.block(b).len();
         let own = &sk.lists[b];
         let at = if b == 0 { 0 } else { sk.block(b - 1).len() };
-        let (xr1, yr1) = (&own.xr[at..at + r.len()], &own.yr[at..at + r.len()]);
+        let (xr1, yr1) = (&own.xr[at..at + n], &own.yr[at..at + n]);
         let (xr2, yr2, lim2): (&[f64], &[f64], f64) = if b + 1 < sk.nb {
             let next = &sk.lists[b + 1];
-            (&next.xr[..r.len()], &next.yr[..r.len()], next.lim)
+            (&next.xr[..n], &next.yr[..n], next.lim)
         } else {
             (&[], &[], 0.0)
         };
-        (sk.moved_own[b], sk.moved_next[b]) = moved_twice(x, y, xr1, yr1, own.lim, xr2, yr2, lim2);
+        Refs { xr1, yr1, lim1: own.lim, xr2, yr2, lim2 }
+    }
+
+    /// Keep block b, just predicted, within its x range (`inside`: every sub-grain is, in the
+    /// box's frame): widened if it can be, the window undone if not.
+    fn skew_keep_range(&mut self, sk: &mut Skew, b: usize, inside: bool) {
+        let (lo, hi) = sk.allow[b];
         let (a, c) = if inside { (lo, hi) } else { sk.range(&self.subs.x, b) };
         if !(lo <= a && c <= hi) {
             // Widen the block's range if it stays clear of every block two or more away
@@ -939,8 +966,48 @@ impl World {
 
     /// Base forces, the corrector and the impulses of block b at the window's step t.
     fn skew_correct(&mut self, sk: &mut Skew, b: usize, t: usize) {
-        let drive = sk.drives[t];
+        let (body, kicked) = self.skew_base(sk, b, t);
         let r = sk.block(b);
+        let (m, inv) = self.lean.expect("lean");
+        let (g, s) = (&mut self.grains, &mut self.subs);
+        // With impulses (all of this block's are in: its pairs, the next block's and the
+        // seam's, and its base events), the corrector applies them in its pass, as
+        // `apply_impulses` gives them.
+        let impulses = kicked.then_some((&mut s.jx[..], &mut s.jy[..]));
+        let ok = integrate::verlet_body_correct_monomers_lean(g, &mut s.fx, &mut s.fy, &s.vx, &s.vy, impulses, body, self.dt, m, inv, true, r.start, r.end);
+        self.skew_note_bad(sk, b, t, ok);
+    }
+
+    /// [`World::skew_correct`] of block b at the window's step t and [`World::skew_predict`]
+    /// of it at step t + 1 (not a wrap step) in one pass over its arrays: the same arithmetic,
+    /// so the same bits.
+    fn skew_correct_predict(&mut self, sk: &mut Skew, b: usize, t: usize) {
+        let (body, kicked) = self.skew_base(sk, b, t);
+        let r = sk.block(b);
+        let (m, inv) = self.lean.expect("lean");
+        let (lo, hi) = sk.allow[b];
+        let sh = sk.x0_shift[b];
+        let refs = Self::skew_refs(sk, b);
+        assert!(!refs.xr2.is_empty(), "a block inside the wavefront has a next block");
+        let out = integrate::verlet_correct_predict_monomers_lean(&mut self.grains, &mut self.subs, kicked, body, self.dt, m, inv, r.start, r.end, lo - sh, hi - sh, refs);
+        self.skew_note_bad(sk, b, t, out.finite);
+        (sk.moved_own[b], sk.moved_next[b]) = out.moved;
+        self.skew_keep_range(sk, b, out.inside);
+    }
+
+    /// The first non-finite velocity of block b at the window's step t, noted if the
+    /// corrector found one (`ok` false) and none is noted yet.
+    fn skew_note_bad(&self, sk: &mut Skew, b: usize, t: usize, ok: bool) {
+        if !ok && sk.notes[t].bad.is_none() {
+            let g = &self.grains;
+            sk.notes[t].bad = sk.block(b).find(|&k| !(g.vx[k].is_finite() && g.vy[k].is_finite()));
+        }
+    }
+
+    /// The base stage of block b at the window's step t, its notes taken: the body terms of
+    /// the step and whether the block has impulses.
+    fn skew_base(&mut self, sk: &mut Skew, b: usize, t: usize) -> (integrate::BodyTerms, bool) {
+        let drive = sk.drives[t];
         let bb = &mut sk.base[b];
         self.swap_base(bb);
         self.fixed_overflow = false;
@@ -960,17 +1027,7 @@ impl World {
         let kicked = std::mem::take(&mut sk.kick[b]) | !self.kicked.is_empty();
         self.impulses = false;
         self.kicked.clear();
-        let body = self.body_terms(drive);
-        let (m, inv) = self.lean.expect("lean");
-        let (g, s) = (&mut self.grains, &mut self.subs);
-        // With impulses (all of this block's are in: its pairs, the next block's and the
-        // seam's, and its base events), the corrector applies them in its pass, as
-        // `apply_impulses` gives them.
-        let impulses = kicked.then_some((&mut s.jx[..], &mut s.jy[..]));
-        let ok = integrate::verlet_body_correct_monomers_lean(g, &mut s.fx, &mut s.fy, &s.vx, &s.vy, impulses, body, self.dt, m, inv, true, r.start, r.end);
-        if !ok && note.bad.is_none() {
-            note.bad = r.clone().find(|&k| !(g.vx[k].is_finite() && g.vy[k].is_finite()));
-        }
+        (self.body_terms(drive), kicked)
     }
 }
 
