@@ -74,6 +74,13 @@ pub fn small_word(slot: f64) -> u64 {
     (slot.to_bits() as i64).wrapping_add(1 << 51) as u64
 }
 
+/// The or of every slot's [`small_word`]: [`all_small`] of it (or-ed with other arrays')
+/// says whether [`value_small`] gives all their values.
+#[inline(always)]
+pub fn small_words(slots: &[f64]) -> u64 {
+    slots.iter().fold(0u64, |a, &v| a | small_word(v))
+}
+
 /// [`value`] for a small sum (−2⁵¹ ≤ q < 2⁵¹, [`all_small`]) by integer and floating-point
 /// additions that vectorise (AVX2 has no conversion of 64-bit integers): (MAGIC + q) − MAGIC
 /// is q exactly, as `q as f64` is, so the same bits.

@@ -80,8 +80,7 @@ fn predict_dof_into<const PV: bool>(x: &mut [f64], v: &[f64], a: &[f64], pv: &mu
     let n = x.len();
     let (v, a, pv, sx, sv) = (&v[..n], &a[..n], &mut pv[..n], &mut sx[..n], &mut sv[..n]);
     for k in 0..n {
-        let xn = x[k] + (v[k] * dt + a[k] * h);
-        let pn = v[k] + a[k] * dt;
+        let (xn, pn) = predict_one(x[k], v[k], a[k], dt, h);
         x[k] = xn;
         if PV {
             pv[k] = pn;
@@ -89,6 +88,14 @@ fn predict_dof_into<const PV: bool>(x: &mut [f64], v: &[f64], a: &[f64], pv: &mu
         sx[k] = xn;
         sv[k] = pn;
     }
+}
+
+/// One degree of freedom's prediction: the position x + (v dt + a h), with h = dt²/2, and
+/// the predicted velocity v + a dt (the arithmetic every monomer prediction shares, so that
+/// its passes give the same bits).
+#[inline(always)]
+fn predict_one(x: f64, v: f64, a: f64, dt: f64, h: f64) -> (f64, f64) {
+    (x + (v * dt + a * h), v + a * dt)
 }
 
 /// [`verlet_predict_monomers`] and the motion pass of the neighbour list's rebuild test
@@ -268,7 +275,7 @@ pub fn verlet_body_correct_monomers_lean(
     let (sfx, sfy, svx, svy) = (&mut sfx[lo..hi], &mut sfy[lo..hi], &svx[lo..hi], &svy[lo..hi]);
     let (vx, vy, ax, ay) = (&mut g.vx[lo..hi], &mut g.vy[lo..hi], &mut g.ax[lo..hi], &mut g.ay[lo..hi]);
     let mut l = LeanBlock { sfx, sfy, svx, svy, vx, vy, ax, ay, b, h, m, inv };
-    let small_words = |v: &[f64]| v.iter().fold(0u64, |a, &v| a | super::fixed::small_word(v));
+    use super::fixed::small_words;
     // (One loop per case, so that none tests `fixed`, the impulses or the sums' size per
     // grain. The sums' values by the vector path when every one is small, always short of a
     // blow-up: a term is below 2⁵⁰ in magnitude; by the exact conversion otherwise.)
@@ -387,6 +394,14 @@ fn lean_correct_one<const KICK: bool>(
     Corrected { vx, vy, ax: anx, ay: any, finite }
 }
 
+/// Whether a sub-grain at (`x`, `y`) is farther than √`lim` from its reference (`xr`, `yr`),
+/// or not finite: the motion test of a block's lists (`sim::world::skew`).
+#[inline(always)]
+pub(crate) fn strayed(x: f64, y: f64, xr: f64, yr: f64, lim: f64) -> bool {
+    let (dx, dy) = (x - xr, y - yr);
+    !(dx * dx + dy * dy <= lim)
+}
+
 /// What [`verlet_correct_predict_monomers_lean`] found: whether every corrected velocity is
 /// finite, whether every predicted x lies in the range asked, and the motion tests against
 /// the two lists' references.
@@ -433,10 +448,10 @@ pub(crate) fn verlet_correct_predict_monomers_lean(
     h0: f64,
     refs: Refs,
 ) -> CorrectPredict {
-    let small = |v: &[f64]| v[lo..hi].iter().fold(0u64, |a, &v| a | super::fixed::small_word(v));
-    let mut words = small(&s.fx) | small(&s.fy);
+    use super::fixed::small_words;
+    let mut words = small_words(&s.fx[lo..hi]) | small_words(&s.fy[lo..hi]);
     if kick {
-        words |= small(&s.jx) | small(&s.jy);
+        words |= small_words(&s.jx[lo..hi]) | small_words(&s.jy[lo..hi]);
     }
     let fast = super::fixed::all_small(words);
     let c = Consts { b, dt, m, inv, l0, h0, lim1: refs.lim1, lim2: refs.lim2 };
@@ -520,15 +535,13 @@ fn correct_predict<const KICK: bool>(
         sfx[k] = 0.0;
         sfy[k] = 0.0;
         // The prediction (`predict_dof_into`) from the corrected state.
-        let xn = gx[k] + (c.vx * dt + c.ax * hh);
-        let yn = gy[k] + (c.vy * dt + c.ay * hh);
-        (gx[k], sx[k], svx[k]) = (xn, xn, c.vx + c.ax * dt);
-        (gy[k], sy[k], svy[k]) = (yn, yn, c.vy + c.ay * dt);
+        let (xn, pxn) = predict_one(gx[k], c.vx, c.ax, dt, hh);
+        let (yn, pyn) = predict_one(gy[k], c.vy, c.ay, dt, hh);
+        (gx[k], sx[k], svx[k]) = (xn, xn, pxn);
+        (gy[k], sy[k], svy[k]) = (yn, yn, pyn);
         inside += ((l0 <= xn) & (xn <= h0)) as u64;
-        let (dx, dy) = (xn - xr1[k], yn - yr1[k]);
-        m1 |= !(dx * dx + dy * dy <= lim1) as u64;
-        let (dx, dy) = (xn - xr2[k], yn - yr2[k]);
-        m2 |= !(dx * dx + dy * dy <= lim2) as u64;
+        m1 |= strayed(xn, yn, xr1[k], yr1[k], lim1) as u64;
+        m2 |= strayed(xn, yn, xr2[k], yr2[k], lim2) as u64;
     }
     (acc, inside as usize, (m1 != 0, m2 != 0))
 }
@@ -705,6 +718,49 @@ mod tests {
         }
     }
 
+    /// A block of the corrector tests: grains `lo..hi` of `n`, their velocities and
+    /// accelerations, the sub-grains' predicted velocities, force sums and impulse sums (k % 4
+    /// == 0 none, 1 along x, 2 along y, 3 both, outside the block too), and the constants.
+    struct Fixture {
+        g: Grains,
+        s: Subs,
+        lo: usize,
+        hi: usize,
+        b: BodyTerms,
+        dt: f64,
+        m: f64,
+        inv: f64,
+    }
+
+    fn slot(q: i64) -> f64 {
+        f64::from_bits(q as u64)
+    }
+
+    fn fixture() -> Fixture {
+        let n = 41;
+        let mut g = Grains::default();
+        g.x = (0..n).map(|k| 0.3 * k as f64 - 0.7).collect();
+        g.y = (0..n).map(|k| 1.0 + 0.05 * (k % 7) as f64).collect();
+        g.vx = (0..n).map(|k| 0.07 * k as f64 - 1.3).collect();
+        g.vy = (0..n).map(|k| 0.2 - 0.01 * k as f64).collect();
+        g.ax = (0..n).map(|k| 0.03 * (k % 3) as f64).collect();
+        g.ay = (0..n).map(|k| -0.01 * (k % 4) as f64).collect();
+        (g.pvx, g.pvy) = (vec![0.0; n], vec![0.0; n]);
+        let mut s = Subs { x: g.x.clone(), y: g.y.clone(), ..Subs::default() };
+        s.vx = (0..n).map(|k| 0.1 - 0.02 * k as f64).collect();
+        s.vy = (0..n).map(|k| 0.03 * k as f64).collect();
+        s.fx = (0..n).map(|k| slot((k as i64 - 20) * 111_111_111_111)).collect();
+        s.fy = (0..n).map(|k| slot((3 - k as i64) * 77_777_777_777)).collect();
+        s.jx = (0..n).map(|k| slot(if k % 4 == 1 || k % 4 == 3 { (k as i64 - 17) * 5_432_109_876 + 1 } else { 0 })).collect();
+        s.jy = (0..n).map(|k| slot(if k % 4 >= 2 { (11 - k as i64) * 3_210_987_654 - 1 } else { 0 })).collect();
+        let b = BodyTerms { grav: 0.05, c: 0.3, v_frame: -0.01 };
+        Fixture { g, s, lo: 5, hi: 38, b, dt: 0.001, m: 4.0, inv: 0.25 }
+    }
+
+    fn same(a: &[f64], b: &[f64]) -> bool {
+        a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits())
+    }
+
     /// The corrector with the impulses in its pass gives what the corrector and then
     /// `World::apply_impulses` give (written out here): the same velocities, accelerations and
     /// force values to the bit, and its block's impulse sums zeroed, others untouched. Grains
@@ -713,53 +769,33 @@ mod tests {
     /// before the impulses).
     #[test]
     fn the_corrector_applies_impulses_as_the_plain_step_does() {
-        let n = 41;
-        let (lo, hi) = (5, 38);
-        let b = BodyTerms { grav: 0.05, c: 0.3, v_frame: -0.01 };
-        let (dt, m, inv) = (0.001, 4.0, 0.25);
-        let slots = |q: &[i64]| -> Vec<f64> { q.iter().map(|&v| f64::from_bits(v as u64)).collect() };
         for case in 0..3 {
-            let mut g = Grains::default();
-            g.vx = (0..n).map(|k| 0.07 * k as f64 - 1.3).collect();
-            g.vy = (0..n).map(|k| 0.2 - 0.01 * k as f64).collect();
-            g.ax = (0..n).map(|k| 0.03 * (k % 3) as f64).collect();
-            g.ay = (0..n).map(|k| -0.01 * (k % 4) as f64).collect();
-            let mut sfx = slots(&(0..n).map(|k| (k as i64 - 20) * 111_111_111_111).collect::<Vec<_>>());
-            let mut sfy = slots(&(0..n).map(|k| (3 - k as i64) * 77_777_777_777).collect::<Vec<_>>());
-            let svx: Vec<f64> = (0..n).map(|k| 0.1 - 0.02 * k as f64).collect();
-            let svy: Vec<f64> = (0..n).map(|k| 0.03 * k as f64).collect();
-            // Impulses: k % 4 == 0 none, 1 along x, 2 along y, 3 both (in every part of the
-            // list, outside the block too, which must be left alone).
-            let mut qx: Vec<i64> = (0..n).map(|k| if k % 4 == 1 || k % 4 == 3 { (k as i64 - 17) * 5_432_109_876 + 1 } else { 0 }).collect();
-            let qy: Vec<i64> = (0..n).map(|k| if k % 4 >= 2 { (11 - k as i64) * 3_210_987_654 - 1 } else { 0 }).collect();
+            let Fixture { mut g, mut s, lo, hi, b, dt, m, inv } = fixture();
             if case == 1 {
-                qx[13] = 1 << 53;
+                s.jx[13] = slot(1 << 53);
             }
             if case == 2 {
                 g.vy[22] = f64::NAN;
             }
-            let (mut sjx, mut sjy) = (slots(&qx), slots(&qy));
-            let (mut want, mut wfx, mut wfy) = (g.clone(), sfx.clone(), sfy.clone());
-            let (mut wjx, mut wjy) = (sjx.clone(), sjy.clone());
-            let want_ok = verlet_body_correct_monomers_lean(&mut want, &mut wfx, &mut wfy, &svx, &svy, None, b, dt, m, inv, true, lo, hi);
+            let (mut want, mut w) = (g.clone(), s.clone());
+            let want_ok = verlet_body_correct_monomers_lean(&mut want, &mut w.fx, &mut w.fy, &w.vx, &w.vy, None, b, dt, m, inv, true, lo, hi);
             for k in lo..hi {
-                let (jx, jy) = (fixed::value(wjx[k]), fixed::value(wjy[k]));
-                wjx[k] = 0.0;
-                wjy[k] = 0.0;
+                let (jx, jy) = (fixed::value(w.jx[k]), fixed::value(w.jy[k]));
+                w.jx[k] = 0.0;
+                w.jy[k] = 0.0;
                 if jx == 0.0 && jy == 0.0 {
                     continue;
                 }
                 want.vx[k] += jx * inv;
                 want.vy[k] += jy * inv;
             }
-            let ok = verlet_body_correct_monomers_lean(&mut g, &mut sfx, &mut sfy, &svx, &svy, Some((&mut sjx, &mut sjy)), b, dt, m, inv, true, lo, hi);
+            let ok = verlet_body_correct_monomers_lean(&mut g, &mut s.fx, &mut s.fy, &s.vx, &s.vy, Some((&mut s.jx, &mut s.jy)), b, dt, m, inv, true, lo, hi);
             assert_eq!((ok, want_ok), (case != 2, case != 2), "case {case}");
-            let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits());
-            assert!(same(&sfx, &wfx) && same(&sfy, &wfy), "case {case}: values");
+            assert!(same(&s.fx, &w.fx) && same(&s.fy, &w.fy), "case {case}: values");
             assert!(same(&g.vx, &want.vx) && same(&g.vy, &want.vy), "case {case}: velocities");
             assert!(same(&g.ax, &want.ax) && same(&g.ay, &want.ay), "case {case}: accelerations");
-            assert!(same(&sjx, &wjx) && same(&sjy, &wjy), "case {case}: impulse sums");
-            assert!(sjx[..lo].iter().chain(&sjx[hi..]).any(|&v| v != 0.0), "case {case}: the test has impulses outside the block");
+            assert!(same(&s.jx, &w.jx) && same(&s.jy, &w.jy), "case {case}: impulse sums");
+            assert!(s.jx[..lo].iter().chain(&s.jx[hi..]).any(|&v| v != 0.0), "case {case}: the test has impulses outside the block");
         }
     }
 
@@ -769,32 +805,11 @@ mod tests {
     /// sub-grains outside the range and sub-grains past either list's limit.
     #[test]
     fn the_fused_corrector_and_prediction_are_the_three_passes() {
-        let n = 41;
-        let (lo, hi) = (5, 38);
-        let b = BodyTerms { grav: 0.05, c: 0.3, v_frame: -0.01 };
-        let (dt, m, inv) = (0.001, 4.0, 0.25);
-        let slots = |q: &[i64]| -> Vec<f64> { q.iter().map(|&v| f64::from_bits(v as u64)).collect() };
-        let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits());
         for case in 0..8 {
             let (kick, large, nan, far) = (case & 1 != 0, case & 2 != 0, case == 4, case & 4 != 0);
-            let mut g = Grains::default();
-            g.x = (0..n).map(|k| 0.3 * k as f64 - 0.7).collect();
-            g.y = (0..n).map(|k| 1.0 + 0.05 * (k % 7) as f64).collect();
-            g.vx = (0..n).map(|k| 0.07 * k as f64 - 1.3).collect();
-            g.vy = (0..n).map(|k| 0.2 - 0.01 * k as f64).collect();
-            g.ax = (0..n).map(|k| 0.03 * (k % 3) as f64).collect();
-            g.ay = (0..n).map(|k| -0.01 * (k % 4) as f64).collect();
-            (g.pvx, g.pvy) = (vec![0.0; n], vec![0.0; n]);
-            let mut s = Subs { x: g.x.clone(), y: g.y.clone(), ..Subs::default() };
-            s.vx = (0..n).map(|k| 0.1 - 0.02 * k as f64).collect();
-            s.vy = (0..n).map(|k| 0.03 * k as f64).collect();
-            s.fx = slots(&(0..n).map(|k| (k as i64 - 20) * 111_111_111_111).collect::<Vec<_>>());
-            s.fy = slots(&(0..n).map(|k| (3 - k as i64) * 77_777_777_777).collect::<Vec<_>>());
-            let qx: Vec<i64> = (0..n).map(|k| if k % 4 == 1 || k % 4 == 3 { (k as i64 - 17) * 5_432_109_876 + 1 } else { 0 }).collect();
-            let qy: Vec<i64> = (0..n).map(|k| if k % 4 >= 2 { (11 - k as i64) * 3_210_987_654 - 1 } else { 0 }).collect();
-            (s.jx, s.jy) = (slots(&qx), slots(&qy));
+            let Fixture { mut g, mut s, lo, hi, b, dt, m, inv } = fixture();
             if large {
-                s.fy[17] = f64::from_bits((1i64 << 53) as u64);
+                s.fy[17] = slot(1 << 53);
             }
             if nan {
                 g.vy[22] = f64::NAN;

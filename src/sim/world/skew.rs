@@ -31,7 +31,7 @@
 //! left is the window's, not that step's).
 
 use super::*;
-use crate::sim::integrate::Refs;
+use crate::sim::integrate::{Refs, strayed};
 use crate::sim::neighbors::MOTION_BLOCK;
 use crate::sim::simd::dispatch;
 use crate::sim::strip::{StripScratch, block_pairs};
@@ -229,8 +229,7 @@ fn moved(x: &[f64], y: &[f64], xr: &[f64], yr: &[f64], lim: f64) -> bool {
     let (y, xr, yr) = (&y[..n], &xr[..n], &yr[..n]);
     let mut out = false;
     for k in 0..n {
-        let (dx, dy) = (x[k] - xr[k], y[k] - yr[k]);
-        out |= !(dx * dx + dy * dy <= lim);
+        out |= strayed(x[k], y[k], xr[k], yr[k], lim);
     }
     out
 }
@@ -249,10 +248,8 @@ fn moved_twice(x: &[f64], y: &[f64], xr1: &[f64], yr1: &[f64], lim1: f64, xr2: &
     let (y, xr1, yr1, xr2, yr2) = (&y[..n], &xr1[..n], &yr1[..n], &xr2[..n], &yr2[..n]);
     let (mut a, mut b) = (false, false);
     for k in 0..n {
-        let (dx, dy) = (x[k] - xr1[k], y[k] - yr1[k]);
-        a |= !(dx * dx + dy * dy <= lim1);
-        let (dx, dy) = (x[k] - xr2[k], y[k] - yr2[k]);
-        b |= !(dx * dx + dy * dy <= lim2);
+        a |= strayed(x[k], y[k], xr1[k], yr1[k], lim1);
+        b |= strayed(x[k], y[k], xr2[k], yr2[k], lim2);
     }
     (a, b)
 }
