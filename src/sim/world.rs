@@ -58,26 +58,6 @@ pub struct Grains {
 }
 
 impl Grains {
-    /// `self` made a copy of `o`, in the storage `self` already has (no allocation once it has
-    /// grown: a time-skewed window saves its start this way, and a wide box's fresh copy cost
-    /// page faults). Every field is named, so a new one cannot be missed.
-    pub(crate) fn copy_from(&mut self, o: &Grains) {
-        let Grains {
-            n, species, first, x, y, theta, vx, vy, omega, pvx, pvy, pomega, ax, ay, alpha, fx, fy, torque, mass, inv_mass,
-            inv_inertia, point_inertia, image,
-        } = self;
-        n.clone_from(&o.n);
-        species.clone_from(&o.species);
-        first.clone_from(&o.first);
-        for (v, w) in [
-            (x, &o.x), (y, &o.y), (theta, &o.theta), (vx, &o.vx), (vy, &o.vy), (omega, &o.omega), (pvx, &o.pvx), (pvy, &o.pvy),
-            (pomega, &o.pomega), (ax, &o.ax), (ay, &o.ay), (alpha, &o.alpha), (fx, &o.fx), (fy, &o.fy), (torque, &o.torque),
-            (mass, &o.mass), (inv_mass, &o.inv_mass), (inv_inertia, &o.inv_inertia), (point_inertia, &o.point_inertia),
-        ] {
-            v.clone_from(w);
-        }
-        image.clone_from(&o.image);
-    }
     pub fn len(&self) -> usize {
         self.x.len()
     }
@@ -118,17 +98,6 @@ pub struct Subs {
 }
 
 impl Subs {
-    /// [`Grains::copy_from`] for the sub-grains.
-    pub(crate) fn copy_from(&mut self, o: &Subs) {
-        let Subs { x, y, vx, vy, fx, fy, rx, ry, arm, grain, jx, jy, tq } = self;
-        for (v, w) in [
-            (x, &o.x), (y, &o.y), (vx, &o.vx), (vy, &o.vy), (fx, &o.fx), (fy, &o.fy), (rx, &o.rx), (ry, &o.ry), (arm, &o.arm),
-            (jx, &o.jx), (jy, &o.jy), (tq, &o.tq),
-        ] {
-            v.clone_from(w);
-        }
-        grain.clone_from(&o.grain);
-    }
     pub fn len(&self) -> usize {
         self.x.len()
     }

@@ -267,6 +267,37 @@ fn fit_slots(v: &mut Vec<BaseSlot>, n: usize) {
     v.resize(n, BaseSlot::default());
 }
 
+/// The per-sub-grain arrays a window's steps read or write: positions, velocities and
+/// accelerations of the grains, their images, and the sub-grains' positions, velocities, force
+/// and impulse sums. A window runs a lean monomer world (`World::skew_eligible`), whose steps
+/// read no other: its masses are uniform (`World::lean`), it does not rotate, its sub-grains
+/// sit at their grains' centres, it has no shear at the contact point (`World::order_free`),
+/// and its predicted velocities and grain forces are stale mirrors (`World::grain_mirrors`).
+/// So only these are renumbered for a window, and saved for its undo; the others stay in the
+/// scene's numbering throughout (the skew tests compare every array's bits with the plain
+/// step's, through the state hash).
+/// (Every field is named, so that a new one cannot be missed.)
+fn window_arrays<'a>(g: &'a mut Grains, s: &'a mut Subs) -> ([&'a mut Vec<f64>; 14], &'a mut Vec<i64>) {
+    #[rustfmt::skip]
+    let Grains {
+        x, y, vx, vy, ax, ay, image,
+        n: _, species: _, first: _, theta: _, omega: _, pvx: _, pvy: _, pomega: _, alpha: _, fx: _, fy: _, torque: _,
+        mass: _, inv_mass: _, inv_inertia: _, point_inertia: _,
+    } = g;
+    let Subs { x: sx, y: sy, vx: svx, vy: svy, fx: sfx, fy: sfy, jx, jy, rx: _, ry: _, arm: _, grain: _, tq: _ } = s;
+    ([x, y, vx, vy, ax, ay, sx, sy, svx, svy, sfx, sfy, jx, jy], image)
+}
+
+/// Swap the [`window_arrays`] of the world's grains and sub-grains with `saved`'s.
+fn swap_window_arrays(g: &mut Grains, s: &mut Subs, saved: &mut (Grains, Subs)) {
+    let (f, i) = window_arrays(g, s);
+    let (fs, is) = window_arrays(&mut saved.0, &mut saved.1);
+    for (v, sv) in f.into_iter().zip(fs) {
+        std::mem::swap(v, sv);
+    }
+    std::mem::swap(i, is);
+}
+
 /// `v` in the order `order` (new index p holds old entry `order[p]`), through `scratch`
 /// (which then holds `v`'s old storage: no allocation once both have grown).
 fn gather<T: Copy>(v: &mut Vec<T>, order: &[u32], scratch: &mut Vec<T>) {
@@ -304,25 +335,27 @@ impl Clone for Buffers {
 impl World {
     /// Renumber the (monomer) grains and sub-grains so that new index p is old index
     /// `order[p]` (`inv` the inverse of `order`), lists and references with them
-    /// ([`World::renumber_lists`]).
+    /// ([`World::renumber_lists`]). Only the arrays a window's steps use ([`window_arrays`]).
     fn renumber(&mut self, order: &[u32], inv: &[u32], re: &mut Buffers) {
-        let g = &mut self.grains;
-        gather(&mut g.n, order, &mut re.b);
-        gather(&mut g.species, order, &mut re.b);
-        for v in [&mut g.x, &mut g.y, &mut g.theta, &mut g.vx, &mut g.vy, &mut g.omega, &mut g.pvx, &mut g.pvy, &mut g.pomega] {
+        let (f, i) = window_arrays(&mut self.grains, &mut self.subs);
+        for v in f {
             gather(v, order, &mut re.f);
         }
-        for v in [&mut g.ax, &mut g.ay, &mut g.alpha, &mut g.fx, &mut g.fy, &mut g.torque, &mut g.mass, &mut g.inv_mass] {
-            gather(v, order, &mut re.f);
-        }
-        gather(&mut g.inv_inertia, order, &mut re.f);
-        gather(&mut g.point_inertia, order, &mut re.f);
-        gather(&mut g.image, order, &mut re.i);
-        let s = &mut self.subs;
-        for v in [&mut s.x, &mut s.y, &mut s.vx, &mut s.vy, &mut s.fx, &mut s.fy, &mut s.rx, &mut s.ry, &mut s.arm, &mut s.jx, &mut s.jy, &mut s.tq] {
-            gather(v, order, &mut re.f);
-        }
+        gather(i, order, &mut re.i);
         // Monomers: grain k is sub-grain k, in either numbering.
+        self.renumber_lists(order, inv, re);
+    }
+
+    /// [`World::renumber`] at a window's start, each array's old storage left in `saved`'s
+    /// (the window's start, for an undo: [`swap_window_arrays`] puts it back), instead of
+    /// copying the arrays there first.
+    fn renumber_saving(&mut self, order: &[u32], inv: &[u32], re: &mut Buffers, saved: &mut (Grains, Subs)) {
+        let (f, i) = window_arrays(&mut self.grains, &mut self.subs);
+        let (fs, is) = window_arrays(&mut saved.0, &mut saved.1);
+        for (v, sv) in f.into_iter().zip(fs) {
+            gather(v, order, sv);
+        }
+        gather(i, order, is);
         self.renumber_lists(order, inv, re);
     }
 
@@ -423,9 +456,8 @@ impl World {
         let mut sk = std::mem::take(&mut self.skew);
         // (The window's storage is reused from the last one: see `Buffers`.)
         let mut re = std::mem::take(&mut sk.buf);
+        // (Filled by `renumber_saving` below.)
         let mut saved = re.saved.take().unwrap_or_default();
-        saved.0.copy_from(&self.grains);
-        saved.1.copy_from(&self.subs);
         let start = self.step;
         // Lean steps (see `World::grain_mirrors`).
         self.mirrors_stale = true;
@@ -446,11 +478,10 @@ impl World {
         for (p, &o) in sk.order.iter().enumerate() {
             inv[o as usize] = p as u32;
         }
-        self.renumber(&sk.order, &inv, &mut re);
+        self.renumber_saving(&sk.order, &inv, &mut re, &mut saved);
         // Undone: the grains as saved; the lists, which a window only reads, numbered back.
         let undo = |w: &mut World, mut sk: Skew, mut re: Buffers, mut saved: (Grains, Subs), inv: Vec<u32>| -> Result<()> {
-            std::mem::swap(&mut w.grains, &mut saved.0);
-            std::mem::swap(&mut w.subs, &mut saved.1);
+            swap_window_arrays(&mut w.grains, &mut w.subs, &mut saved);
             w.renumber_lists(&inv, &sk.order, &mut re);
             (re.saved, re.inv) = (Some(saved), inv);
             sk.buf = re;
