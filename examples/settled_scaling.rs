@@ -7,8 +7,8 @@
 //! ```
 //! A row is `N` (the world's default: time-skewed windows from `SKEW_FROM` sub-grains),
 //! `N:plain` (the plain step), `N:skew` (windows wherever the scene is order-free, from 4096
-//! sub-grains), `N:kK` or `N:sSKIN` (windows of wavefronts of K steps, or block lists of that
-//! skin); defaults `1000,5000:plain,5000:skew,20000:plain,20000:skew,100000:plain,100000`,
+//! sub-grains), or tunings of the windows joined by `+`: `kK` (wavefronts of K steps), `sSKIN`
+//! (block lists of that skin), `bB` (blocks of B sub-grains), e.g. `100000:b256+k16`; defaults `1000,5000:plain,5000:skew,20000:plain,20000:skew,100000:plain,100000`,
 //! 4·10⁷ sub-grain-steps per sample (rounded to whole runs of wrap periods of 256 steps that
 //! are also whole drive periods, 1792 steps for the paper's drive, at least one, so that every
 //! row has the same share of wrap steps and of the drive's phases), 5 samples. Each pile first runs
@@ -29,8 +29,9 @@ use std::time::Instant;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    // Each row: N, its way, and the steps per wavefront and block skin a tuned row sets.
-    let rows: Vec<(usize, &str, Option<usize>, Option<f64>)> = args
+    // Each row: N, its way, and the steps per wavefront, block skin and block size a tuned
+    // row sets.
+    let rows: Vec<(usize, &str, Option<usize>, Option<f64>, Option<usize>)> = args
         .first()
         .map_or("1000,5000:plain,5000:skew,20000:plain,20000:skew,100000:plain,100000", |a| a.as_str())
         .split(',')
@@ -38,15 +39,21 @@ fn main() {
             let (n, way) = r.split_once(':').unwrap_or((r, "default"));
             let n: usize = n.trim().parse().ok().filter(|&n| n >= 2).expect("rows: N, N:plain or N:skew with N ≥ 2");
             fn bad<T>(way: &str) -> T {
-                panic!("rows: the way is plain, skew, kK (K ≥ 1 steps) or sSKIN (SKIN > 0), not {way}")
+                panic!("rows: the way is plain, skew, or tunings kK (K ≥ 1 steps), sSKIN (SKIN > 0), bB (B ≥ 1 sub-grains per block) joined by +, not {way}")
             }
-            let (k, skin) = match way {
-                "default" | "plain" | "skew" => (None, None),
-                _ if way.starts_with('k') => (Some(way[1..].parse().ok().filter(|&k: &usize| k >= 1).unwrap_or_else(|| bad(way))), None),
-                _ if way.starts_with('s') => (None, Some(way[1..].parse().ok().filter(|&v: &f64| v > 0.0).unwrap_or_else(|| bad(way)))),
-                _ => bad(way),
-            };
-            (n, way, k, skin)
+            let (mut k, mut skin, mut block) = (None, None, None);
+            if !matches!(way, "default" | "plain" | "skew") {
+                for t in way.split('+') {
+                    let v = &t[t.len().min(1)..];
+                    match t.chars().next() {
+                        Some('k') => k = Some(v.parse().ok().filter(|&k: &usize| k >= 1).unwrap_or_else(|| bad(way))),
+                        Some('s') => skin = Some(v.parse().ok().filter(|&v: &f64| v > 0.0).unwrap_or_else(|| bad(way))),
+                        Some('b') => block = Some(v.parse().ok().filter(|&b: &usize| b >= 1).unwrap_or_else(|| bad(way))),
+                        _ => bad(way),
+                    }
+                }
+            }
+            (n, way, k, skin, block)
         })
         .collect();
     let work: f64 = args.get(1).map_or(4e7, |a| a.parse().ok().filter(|&v: &f64| v > 0.0).expect("sub-grain-steps per sample > 0"));
@@ -58,7 +65,7 @@ fn main() {
     // its rows are copies of it.
     let mut settled: Vec<(usize, World, bool)> = Vec::new();
     let mut worlds = Vec::new();
-    for &(n, way, k, skin) in &rows {
+    for &(n, way, k, skin, block) in &rows {
         if !settled.iter().any(|e| e.0 == n) {
             let scene = wide_scene(n).expect("scene");
             let path = cache.as_ref().map(|d| format!("{d}/wide-{n}-settled-{settle}.bin"));
@@ -97,6 +104,9 @@ fn main() {
         }
         if let Some(skin) = skin {
             w.skew_skin = skin;
+        }
+        if let Some(b) = block {
+            w.skew_block = b;
         }
         worlds.push(w);
     }

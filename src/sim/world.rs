@@ -276,6 +276,9 @@ pub struct World {
     /// The skin of a time-skewed window's block lists (at least the world's own; default
     /// `skew::SKEW_SKIN`; the bits do not depend on it). Public for `examples/skew_run.rs`.
     pub skew_skin: f64,
+    /// Sub-grains per block of a time-skewed window (default `skew::SKEW_BLOCK`; at least 1;
+    /// the bits do not depend on it). Public for `examples/settled_scaling.rs`.
+    pub skew_block: usize,
     /// A time-skewed window's state (scratch between windows).
     skew: skew::Skew,
     /// Block lists rebuilt inside time-skewed windows.
@@ -423,6 +426,7 @@ impl World {
             rebuild_every_step: false,
             skew_allowed: false,
             skew_k: skew::SKEW_K,
+            skew_block: skew::SKEW_BLOCK,
             skew_skin: skew::SKEW_SKIN,
             skew: skew::Skew::default(),
             skew_builds: 0,

@@ -61,7 +61,8 @@ const GUARD: f64 = 1.0;
 /// block build outweighs that of the extra pairs it lists; the bits do not depend on it.
 pub(crate) const SKEW_SKIN: f64 = 0.25;
 
-const B: usize = MOTION_BLOCK;
+/// Sub-grains per block (the last block takes the rest too): `World::skew_block`'s default.
+pub(crate) const SKEW_BLOCK: usize = MOTION_BLOCK;
 
 /// One block's pairs (the seam's: of the last block and block 0), as the global list holds
 /// them, and the positions of the sub-grains it covers at its build.
@@ -123,6 +124,8 @@ impl Default for Note {
 /// The state of a window.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Skew {
+    /// Sub-grains per block (`World::skew_block` at the window's start).
+    bs: usize,
     nb: usize,
     n: usize,
     lists: Vec<List>,
@@ -204,10 +207,11 @@ impl Skew {
         })
     }
 
-    /// Block b's sub-grains: `B` of them, the last block taking the rest too (so that no
+    /// Block b's sub-grains: `bs` of them, the last block taking the rest too (so that no
     /// block is narrow: the guard asks blocks two apart to be apart).
     fn block(&self, b: usize) -> Range<usize> {
-        b * B..if b + 1 == self.nb { self.n } else { (b + 1) * B }
+        let bs = self.bs;
+        b * bs..if b + 1 == self.nb { self.n } else { (b + 1) * bs }
     }
 
     /// The sub-grains list t covers: its block and the one before (the seam's: block 0 and
@@ -407,7 +411,8 @@ impl World {
             && !self.impulses
             && self.backstop_hits.is_empty()
             && self.skew_k >= 1
-            && self.subs.len() / B >= 2 * self.skew_k + 2
+            && self.skew_block >= 1
+            && self.subs.len() / self.skew_block >= 2 * self.skew_k + 2
     }
 
     /// Advance `n` steps: by windows of time-skewed steps where the world allows them
@@ -568,7 +573,9 @@ impl World {
     /// two or more blocks apart or the guard does not hold.
     fn skew_begin(&mut self, sk: &mut Skew, steps: usize) -> bool {
         let n = self.subs.len();
-        let nb = n / B;
+        let bs = self.skew_block;
+        let nb = n / bs;
+        sk.bs = bs;
         sk.n = n;
         sk.nb = nb;
         sk.skin = self.neighbors.skin.max(self.skew_skin);
@@ -593,9 +600,9 @@ impl World {
         sk.x0_shift.clear();
         let mut prev = x[0];
         for b in 0..nb {
-            prev = image(x[b * B], prev, width);
+            prev = image(x[b * bs], prev, width);
             sk.x0.push(prev);
-            sk.x0_shift.push(prev - x[b * B]);
+            sk.x0_shift.push(prev - x[b * bs]);
         }
         sk.drives = (0..steps).map(|t| self.drive.at((self.step + t as u64 + 1) as f64 * self.dt)).collect();
         let ranges: Vec<(f64, f64)> = (0..nb).map(|b| sk.range(x, b)).collect();
@@ -631,7 +638,7 @@ impl World {
         }
         for p in 0..nl.i.len() {
             let (i, j) = (nl.i[p] as usize, nl.j[p] as usize);
-            let (bi, bj) = ((i / B).min(nb - 1), (j / B).min(nb - 1));
+            let (bi, bj) = ((i / bs).min(nb - 1), (j / bs).min(nb - 1));
             let t = if bi == 0 && bj == nb - 1 {
                 nb
             } else if bj - bi <= 1 {
@@ -896,7 +903,7 @@ impl World {
         note.overflow |= self.fixed_overflow;
         note.impulses |= self.impulses;
         for &k in &self.kicked {
-            sk.kick[(k as usize / B).min(sk.nb - 1)] = true;
+            sk.kick[(k as usize / sk.bs).min(sk.nb - 1)] = true;
         }
         self.impulses = false;
         self.kicked.clear();
@@ -1103,12 +1110,19 @@ mod tests {
         let mut skewed_5 = skewed.clone();
         skewed_5.skew_k = 5;
         skewed_5.skew_skin = 0.4;
+        // (And by blocks of another size, not a power of two.)
+        let mut skewed_b = skewed.clone();
+        skewed_b.skew_block = 100;
+        skewed_b.skew_k = 8;
         plain.run(1000).unwrap();
         skewed.run(1000).unwrap();
         skewed_5.run(1000).unwrap();
+        skewed_b.run(1000).unwrap();
         assert_eq!(plain.state_hash(), skewed.state_hash(), "settled: apart after 1000 steps");
         assert_eq!(plain.state_hash(), skewed_5.state_hash(), "settled, wavefronts of 5 steps, skin 0.4: apart after 1000 steps");
         assert!(skewed_5.skew_windows().0 >= 1, "settled, wavefronts of 5 steps: {:?} windows", skewed_5.skew_windows());
+        assert_eq!(plain.state_hash(), skewed_b.state_hash(), "settled, blocks of 100, wavefronts of 8 steps: apart after 1000 steps");
+        assert!(skewed_b.skew_windows().0 >= 1, "settled, blocks of 100: {:?} windows", skewed_b.skew_windows());
         assert_eq!((plain.min_base_distance.to_bits(), plain.deepest_sub), (skewed.min_base_distance.to_bits(), skewed.deepest_sub));
         let (taken, fell_back) = skewed.skew_windows();
         eprintln!("settled: {taken} windows, {fell_back} fell back");
