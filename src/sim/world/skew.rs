@@ -324,7 +324,6 @@ pub(crate) struct Buffers {
     inv: Vec<u32>,
     f: Vec<f64>,
     b: Vec<u8>,
-    i: Vec<i64>,
     u: Vec<u32>,
     slots: Vec<BaseSlot>,
     idx: Vec<(u32, u32)>,
@@ -339,27 +338,18 @@ impl Clone for Buffers {
 impl World {
     /// Renumber the (monomer) grains and sub-grains so that new index p is old index
     /// `order[p]` (`inv` the inverse of `order`), lists and references with them
-    /// ([`World::renumber_lists`]). Only the arrays a window's steps use ([`window_arrays`]).
-    fn renumber(&mut self, order: &[u32], inv: &[u32], re: &mut Buffers) {
+    /// ([`World::renumber_lists`]). Only the arrays a window's steps use ([`window_arrays`]),
+    /// each gathered into `old`'s storage, which then holds the array as it was: at a
+    /// window's start that is the state an undo returns to ([`swap_window_arrays`]), so it
+    /// needs no copy of its own; at its end, scratch for the next window.
+    fn renumber(&mut self, order: &[u32], inv: &[u32], re: &mut Buffers, old: &mut (Grains, Subs)) {
         let (f, i) = window_arrays(&mut self.grains, &mut self.subs);
-        for v in f {
-            gather(v, order, &mut re.f);
-        }
-        gather(i, order, &mut re.i);
-        // Monomers: grain k is sub-grain k, in either numbering.
-        self.renumber_lists(order, inv, re);
-    }
-
-    /// [`World::renumber`] at a window's start, each array's old storage left in `saved`'s
-    /// (the window's start, for an undo: [`swap_window_arrays`] puts it back), instead of
-    /// copying the arrays there first.
-    fn renumber_saving(&mut self, order: &[u32], inv: &[u32], re: &mut Buffers, saved: &mut (Grains, Subs)) {
-        let (f, i) = window_arrays(&mut self.grains, &mut self.subs);
-        let (fs, is) = window_arrays(&mut saved.0, &mut saved.1);
+        let (fs, is) = window_arrays(&mut old.0, &mut old.1);
         for (v, sv) in f.into_iter().zip(fs) {
             gather(v, order, sv);
         }
         gather(i, order, is);
+        // Monomers: grain k is sub-grain k, in either numbering.
         self.renumber_lists(order, inv, re);
     }
 
@@ -461,7 +451,7 @@ impl World {
         let mut sk = std::mem::take(&mut self.skew);
         // (The window's storage is reused from the last one: see `Buffers`.)
         let mut re = std::mem::take(&mut sk.buf);
-        // (Filled by `renumber_saving` below.)
+        // (Filled by `renumber` below.)
         let mut saved = re.saved.take().unwrap_or_default();
         let start = self.step;
         // Lean steps (see `World::grain_mirrors`).
@@ -483,7 +473,7 @@ impl World {
         for (p, &o) in sk.order.iter().enumerate() {
             inv[o as usize] = p as u32;
         }
-        self.renumber_saving(&sk.order, &inv, &mut re, &mut saved);
+        self.renumber(&sk.order, &inv, &mut re, &mut saved);
         // Undone: the grains as saved; the lists, which a window only reads, numbered back.
         let undo = |w: &mut World, mut sk: Skew, mut re: Buffers, mut saved: (Grains, Subs), inv: Vec<u32>| -> Result<()> {
             swap_window_arrays(&mut w.grains, &mut w.subs, &mut saved);
@@ -525,7 +515,7 @@ impl World {
             if note.overflow || note.bad.is_some() || note.min_s < -self.leak_depth {
                 // Back in the scene's numbering, with the lists as the window found them (the
                 // positions are the window's).
-                self.renumber(&inv, &sk.order, &mut re);
+                self.renumber(&inv, &sk.order, &mut re, &mut saved);
                 self.step = at;
                 self.min_base_distance = note.min_s;
                 self.deepest_sub = sk.order[note.deepest as usize];
@@ -552,7 +542,7 @@ impl World {
         sk.builds = 0;
         sk.windows += 1;
         self.skew_join(&mut sk);
-        self.renumber(&inv, &sk.order, &mut re);
+        self.renumber(&inv, &sk.order, &mut re, &mut saved);
         (re.saved, re.inv) = (Some(saved), inv);
         sk.buf = re;
         let done = if rebuild {
