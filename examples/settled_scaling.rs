@@ -8,7 +8,8 @@
 //! A row is `N` (the world's default: time-skewed windows from `SKEW_FROM` sub-grains),
 //! `N:plain` (the plain step), `N:skew` (windows wherever the scene is order-free, from 4096
 //! sub-grains), or tunings of the windows joined by `+`: `kK` (wavefronts of K steps), `sSKIN`
-//! (block lists of that skin), `bB` (blocks of B sub-grains), e.g. `100000:b256+k16`; defaults `1000,5000:plain,5000:skew,20000:plain,20000:skew,100000:plain,100000`,
+//! (block lists of that skin), `bB` (blocks of B sub-grains), e.g. `100000:b256+k16`;
+//! defaults `1000,5000:plain,5000:skew,20000:plain,20000:skew,100000:plain,100000`,
 //! 4·10⁷ sub-grain-steps per sample (rounded to whole runs of wrap periods of 256 steps that
 //! are also whole drive periods, 1792 steps for the paper's drive, at least one, so that every
 //! row has the same share of wrap steps and of the drive's phases), 5 samples. Each pile first runs
