@@ -21,7 +21,8 @@
 //! before each timed sample (default 0): a sample's first window pays for its storage (page
 //! faults), which a long run pays once. Prints per row the contacts and near-base
 //! sub-grains per sub-grain (the same for settled piles at every N), then the fastest and the
-//! median sample in ns per sub-grain-step.
+//! median sample in ns per sub-grain-step, the windows taken and undone, and the block-steps
+//! per block-list build in the samples' windows (approximate where a window fell back).
 
 use grain_ratchet::World;
 use grain_ratchet::perf::{drive_period_steps, wide_scene};
@@ -129,8 +130,10 @@ fn main() {
         })
         .collect();
     let mut times = vec![Vec::new(); rows.len()];
-    // Time-skewed windows taken and fallen back to the plain step, in the timed steps.
+    // Time-skewed windows taken and fallen back to the plain step, in the timed steps; and
+    // the block-steps they took and their block lists' builds.
     let mut windows = vec![(0u64, 0u64); rows.len()];
+    let mut builds = vec![(0u64, 0u64); rows.len()];
     for _ in 0..samples {
         for (r, &(n, ..)) in rows.iter().enumerate() {
             let unit = units[r];
@@ -138,27 +141,36 @@ fn main() {
             let mut v = worlds[r].clone();
             v.run(warm).expect("warm-up");
             let before = v.skew_windows();
+            let b0 = v.skew_builds();
             let t = Instant::now();
             v.run(steps).expect("run");
             times[r].push(t.elapsed().as_secs_f64() * 1e9 / (steps as f64 * n as f64));
             let after = v.skew_windows();
             windows[r].0 += after.0 - before.0;
             windows[r].1 += after.1 - before.1;
+            if after.0 > before.0 {
+                builds[r].0 += steps * (n / v.skew_block) as u64;
+                builds[r].1 += v.skew_builds() - b0;
+            }
         }
     }
-    println!("{:>8} {:>8} {:>14} {:>14} {:>12} {:>12} {:>9} {:>9}", "subs", "way", "contacts/sub", "near/sub", "fastest ns", "median ns", "windows", "fell back");
+    println!(
+        "{:>8} {:>8} {:>14} {:>14} {:>12} {:>12} {:>9} {:>9} {:>12}",
+        "subs", "way", "contacts/sub", "near/sub", "fastest ns", "median ns", "windows", "fell back", "steps/build"
+    );
     for (r, &(n, way, ..)) in rows.iter().enumerate() {
         let w = &worlds[r];
         let t = &mut times[r];
         t.sort_by(f64::total_cmp);
         println!(
-            "{n:>8} {way:>8} {:>14.3} {:>14.3} {:>12.2} {:>12.2} {:>9} {:>9}",
+            "{n:>8} {way:>8} {:>14.3} {:>14.3} {:>12.2} {:>12.2} {:>9} {:>9} {:>12}",
             w.pair_contacts() as f64 / n as f64,
             w.near_base_count() as f64 / n as f64,
             t[0],
             t[t.len() / 2],
             windows[r].0,
-            windows[r].1
+            windows[r].1,
+            if builds[r].1 > 0 { format!("{:.1}", builds[r].0 as f64 / builds[r].1 as f64) } else { "-".into() }
         );
     }
 }
