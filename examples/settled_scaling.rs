@@ -29,11 +29,19 @@ use grain_ratchet::perf::{drive_period_steps, wide_scene};
 use grain_ratchet::persist::{Dec, Enc};
 use std::time::Instant;
 
+/// A row's tunings of the windows (None: the world's default): steps per wavefront, block
+/// skin, sub-grains per block.
+#[derive(Clone, Copy, Default)]
+struct Tuning {
+    k: Option<usize>,
+    skin: Option<f64>,
+    block: Option<usize>,
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    // Each row: N, its way, and the steps per wavefront, block skin and block size a tuned
-    // row sets.
-    let rows: Vec<(usize, &str, Option<usize>, Option<f64>, Option<usize>)> = args
+    // Each row: N, its way, and what a tuned row sets.
+    let rows: Vec<(usize, &str, Tuning)> = args
         .first()
         .map_or("1000,5000:plain,5000:skew,20000:plain,20000:skew,100000:plain,100000", |a| a.as_str())
         .split(',')
@@ -43,7 +51,7 @@ fn main() {
             fn bad<T>(way: &str) -> T {
                 panic!("rows: the way is plain, skew, or tunings kK (K ≥ 1 steps), sSKIN (SKIN > 0), bB (B ≥ 1 sub-grains per block) joined by +, not {way}")
             }
-            let (mut k, mut skin, mut block) = (None, None, None);
+            let Tuning { mut k, mut skin, mut block } = Tuning::default();
             if !matches!(way, "default" | "plain" | "skew") {
                 for t in way.split('+') {
                     let v = &t[t.len().min(1)..];
@@ -55,7 +63,7 @@ fn main() {
                     }
                 }
             }
-            (n, way, k, skin, block)
+            (n, way, Tuning { k, skin, block })
         })
         .collect();
     let work: f64 = args.get(1).map_or(4e7, |a| a.parse().ok().filter(|&v: &f64| v > 0.0).expect("sub-grain-steps per sample > 0"));
@@ -67,7 +75,7 @@ fn main() {
     // its rows are copies of it.
     let mut settled: Vec<(usize, World, bool)> = Vec::new();
     let mut worlds = Vec::new();
-    for &(n, way, k, skin, block) in &rows {
+    for &(n, way, Tuning { k, skin, block }) in &rows {
         if !settled.iter().any(|e| e.0 == n) {
             let scene = wide_scene(n).expect("scene");
             let path = cache.as_ref().map(|d| format!("{d}/wide-{n}-settled-{settle}.bin"));
