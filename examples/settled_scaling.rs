@@ -21,8 +21,11 @@
 //! before each timed sample (default 0): a sample's first window pays for its storage (page
 //! faults), which a long run pays once. Prints per row the contacts and near-base
 //! sub-grains per sub-grain (the same for settled piles at every N), then the fastest and the
-//! median sample in ns per sub-grain-step, the windows taken and undone, and the block-steps
-//! per block-list build in the samples' windows (approximate where a window fell back).
+//! median sample in ns per sub-grain-step, the median over the samples of the row's time over
+//! the first row's in the same round (rows run one after the other, so a spell of the machine
+//! falls on both of a round's samples: this ratio resolves differences the times alone do not),
+//! the windows taken and undone, and the block-steps per block-list build in the samples'
+//! windows (approximate where a window fell back).
 
 use grain_ratchet::World;
 use grain_ratchet::perf::{drive_period_steps, wide_scene};
@@ -163,19 +166,28 @@ fn main() {
         }
     }
     println!(
-        "{:>8} {:>8} {:>14} {:>14} {:>12} {:>12} {:>9} {:>9} {:>12}",
-        "subs", "way", "contacts/sub", "near/sub", "fastest ns", "median ns", "windows", "fell back", "steps/build"
+        "{:>8} {:>14} {:>14} {:>14} {:>12} {:>12} {:>10} {:>9} {:>9} {:>12}",
+        "subs", "way", "contacts/sub", "near/sub", "fastest ns", "median ns", "/row 1", "windows", "fell back", "steps/build"
     );
+    // Each row's time over the first row's, round by round (before the times are sorted).
+    let ratios: Vec<f64> = (0..rows.len())
+        .map(|r| {
+            let mut q: Vec<f64> = times[r].iter().zip(&times[0]).map(|(a, b)| a / b).collect();
+            q.sort_by(f64::total_cmp);
+            q[q.len() / 2]
+        })
+        .collect();
     for (r, &(n, way, ..)) in rows.iter().enumerate() {
         let w = &worlds[r];
         let t = &mut times[r];
         t.sort_by(f64::total_cmp);
         println!(
-            "{n:>8} {way:>8} {:>14.3} {:>14.3} {:>12.2} {:>12.2} {:>9} {:>9} {:>12}",
+            "{n:>8} {way:>14} {:>14.3} {:>14.3} {:>12.2} {:>12.2} {:>10.4} {:>9} {:>9} {:>12}",
             w.pair_contacts() as f64 / n as f64,
             w.near_base_count() as f64 / n as f64,
             t[0],
             t[t.len() / 2],
+            ratios[r],
             windows[r].0,
             windows[r].1,
             if builds[r].1 > 0 { format!("{:.1}", builds[r].0 as f64 / builds[r].1 as f64) } else { "-".into() }

@@ -67,13 +67,30 @@ pub fn block_pairs(
             0.0
         }
     };
+    // Of the lower blocks, only the sub-grains within the cutoff of the block's x range can
+    // pair with it: the others are not binned (a block is a strip several cutoffs wide, so
+    // this is most of a lower block). Not-a-number positions pair with nothing either way.
+    let (mut olo, mut ohi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for k in own.clone() {
+        let xs = x[k] + image(x[k]);
+        olo = olo.min(xs);
+        ohi = ohi.max(xs);
+    }
+    let (reach_lo, reach_hi) = (olo - cutoff, ohi + cutoff);
     let items = &mut scratch.items;
     items.clear();
-    for r in lower.iter().chain(std::iter::once(&own)) {
+    for r in lower {
         for k in r.clone() {
             let s = image(x[k]);
-            items.push((x[k] + s, y[k], k as u32, s));
+            let xs = x[k] + s;
+            if (reach_lo..=reach_hi).contains(&xs) {
+                items.push((xs, y[k], k as u32, s));
+            }
         }
+    }
+    for k in own.clone() {
+        let s = image(x[k]);
+        items.push((x[k] + s, y[k], k as u32, s));
     }
     let (mut xmin, mut xmax, mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for &(xs, ys, _, _) in items.iter() {
