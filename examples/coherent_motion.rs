@@ -14,7 +14,10 @@
 //! block list's two blocks) are followed by the plain step for 200 steps from six starts, and
 //! the mean number of steps until the first sub-grain of a group reaches s/2 = 0.125 is
 //! printed for the plain test (c = 0), for c the centre of the group's displacements at that
-//! step, and for c that centre one step earlier (what a kernel could use).
+//! step, and for c that centre one step earlier (what a kernel could use); and until the
+//! plain test and the common-motion test (the displacements in a box of diagonal at most s,
+//! test (2) of `NeighborList::needs_rebuild`, which the windows now use) both fail (floors
+//! not followed here).
 
 use grain_ratchet::World;
 use grain_ratchet::perf::wide_scene;
@@ -37,6 +40,7 @@ fn main() {
         let mut hit_abs = vec![0u32; ng];
         let mut hit_rel = vec![0u32; ng];
         let mut hit_prev = vec![0u32; ng];
+        let mut hit_box = vec![0u32; ng];
         let mut cprev = vec![(0.0f64, 0.0f64); ng];
         for s in 1..=200u32 {
             w.run(1).unwrap();
@@ -50,15 +54,17 @@ fn main() {
                 if hit_abs[g] == 0 && mx((0.0, 0.0)) >= lim { hit_abs[g] = s; }
                 if hit_rel[g] == 0 && mx(c) >= lim { hit_rel[g] = s; }
                 if hit_prev[g] == 0 && mx(cprev[g]) >= lim { hit_prev[g] = s; }
+                if hit_box[g] == 0 && mx((0.0, 0.0)) >= lim && (hx - lx).powi(2) + (hy - ly).powi(2) > (2.0 * lim).powi(2) { hit_box[g] = s; }
                 cprev[g] = c;
             }
         }
         let mean = |v: &Vec<u32>| v.iter().map(|&s| if s == 0 { 201.0 } else { s as f64 }).sum::<f64>() / v.len() as f64;
         println!(
-            "start {start}: mean steps until a group's sub-grain reaches skin/2 = {lim}: plain test {:.1}, against the centre now {:.1}, against the centre one step earlier {:.1} (200.0: not within 200 steps)",
+            "start {start}: mean steps until a group's sub-grain reaches skin/2 = {lim}: plain test {:.1}, against the centre now {:.1}, against the centre one step earlier {:.1}, plain or common-motion test {:.1} (200.0: not within 200 steps)",
             mean(&hit_abs),
             mean(&hit_rel),
-            mean(&hit_prev)
+            mean(&hit_prev),
+            mean(&hit_box)
         );
         w.run(97).unwrap();
     }

@@ -8,7 +8,8 @@
 //! A row is `N` (the world's default: time-skewed windows from `SKEW_FROM` sub-grains),
 //! `N:plain` (the plain step), `N:skew` (windows wherever the scene is order-free, from 4096
 //! sub-grains), or tunings of the windows joined by `+`: `kK` (wavefronts of K steps), `sSKIN`
-//! (block lists of that skin), `bB` (blocks of B sub-grains), e.g. `100000:b256+k16`;
+//! (block lists of that skin), `bB` (blocks of B sub-grains), `wW` (windows of at most W
+//! steps), `c0` (no common-motion test for the block lists), e.g. `100000:b256+k16`;
 //! defaults `1000,5000:plain,5000:skew,20000:plain,20000:skew,100000:plain,100000`,
 //! 4·10⁷ sub-grain-steps per sample (rounded to whole runs of wrap periods of 256 steps that
 //! are also whole drive periods, 1792 steps for the paper's drive, at least one, so that every
@@ -33,12 +34,14 @@ use grain_ratchet::persist::{Dec, Enc};
 use std::time::Instant;
 
 /// A row's tunings of the windows (None: the world's default): steps per wavefront, block
-/// skin, sub-grains per block.
+/// skin, sub-grains per block, steps per window.
 #[derive(Clone, Copy, Default)]
 struct Tuning {
     k: Option<usize>,
     skin: Option<f64>,
     block: Option<usize>,
+    window: Option<u64>,
+    plain_test: bool,
 }
 
 fn main() {
@@ -52,9 +55,9 @@ fn main() {
             let (n, way) = r.split_once(':').unwrap_or((r, "default"));
             let n: usize = n.trim().parse().ok().filter(|&n| n >= 2).expect("rows: N, N:plain or N:skew with N ≥ 2");
             fn bad<T>(way: &str) -> T {
-                panic!("rows: the way is plain, skew, or tunings kK (K ≥ 1 steps), sSKIN (SKIN > 0), bB (B ≥ 1 sub-grains per block) joined by +, not {way}")
+                panic!("rows: the way is plain, skew, or tunings kK (K ≥ 1 steps), sSKIN (SKIN > 0), bB (B ≥ 1 sub-grains per block), wW (W ≥ 1 steps per window), c0 (no common-motion test) joined by +, not {way}")
             }
-            let Tuning { mut k, mut skin, mut block } = Tuning::default();
+            let Tuning { mut k, mut skin, mut block, mut window, mut plain_test } = Tuning::default();
             if !matches!(way, "default" | "plain" | "skew") {
                 for t in way.split('+') {
                     let v = &t[t.len().min(1)..];
@@ -62,11 +65,13 @@ fn main() {
                         Some('k') => k = Some(v.parse().ok().filter(|&k: &usize| k >= 1).unwrap_or_else(|| bad(way))),
                         Some('s') => skin = Some(v.parse().ok().filter(|&v: &f64| v > 0.0).unwrap_or_else(|| bad(way))),
                         Some('b') => block = Some(v.parse().ok().filter(|&b: &usize| b >= 1).unwrap_or_else(|| bad(way))),
+                        Some('c') if v == "0" => plain_test = true,
+                        Some('w') => window = Some(v.parse().ok().filter(|&w: &u64| w >= 1).unwrap_or_else(|| bad(way))),
                         _ => bad(way),
                     }
                 }
             }
-            (n, way, Tuning { k, skin, block })
+            (n, way, Tuning { k, skin, block, window, plain_test })
         })
         .collect();
     let work: f64 = args.get(1).map_or(4e7, |a| a.parse().ok().filter(|&v: &f64| v > 0.0).expect("sub-grain-steps per sample > 0"));
@@ -78,7 +83,7 @@ fn main() {
     // its rows are copies of it.
     let mut settled: Vec<(usize, World, bool)> = Vec::new();
     let mut worlds = Vec::new();
-    for &(n, way, Tuning { k, skin, block }) in &rows {
+    for &(n, way, Tuning { k, skin, block, window, plain_test }) in &rows {
         if !settled.iter().any(|e| e.0 == n) {
             let scene = wide_scene(n).expect("scene");
             let path = cache.as_ref().map(|d| format!("{d}/wide-{n}-settled-{settle}.bin"));
@@ -121,6 +126,10 @@ fn main() {
         if let Some(b) = block {
             w.skew_block = b;
         }
+        if let Some(l) = window {
+            w.skew_window = l;
+        }
+        w.skew_common_motion = !plain_test;
         worlds.push(w);
     }
     // Each row's samples are whole runs of `unit` steps: whole wrap periods (256 steps) within

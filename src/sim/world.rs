@@ -279,6 +279,13 @@ pub struct World {
     /// Sub-grains per block of a time-skewed window (default `skew::SKEW_BLOCK`; at least 1;
     /// the bits do not depend on it). Public for `examples/settled_scaling.rs`.
     pub skew_block: usize,
+    /// Steps per time-skewed window, at most (default `skew::SKEW_WINDOW`; at least 1; the
+    /// bits do not depend on it). Public for `examples/settled_scaling.rs`.
+    pub skew_window: u64,
+    /// Whether a time-skewed window keeps a block list whose plain motion test fails while
+    /// the common-motion test holds (`skew::World::skew_kept`; default on; the bits do not
+    /// depend on it). Public for `examples/settled_scaling.rs`.
+    pub skew_common_motion: bool,
     /// A time-skewed window's state (scratch between windows).
     skew: skew::Skew,
     /// Block lists rebuilt inside time-skewed windows.
@@ -427,6 +434,8 @@ impl World {
             skew_allowed: false,
             skew_k: skew::SKEW_K,
             skew_block: skew::SKEW_BLOCK,
+            skew_window: skew::SKEW_WINDOW,
+            skew_common_motion: true,
             skew_skin: skew::SKEW_SKIN,
             skew: skew::Skew::default(),
             skew_builds: 0,

@@ -50,8 +50,8 @@ use std::ops::Range;
 pub(crate) const SKEW_FROM: usize = 30_000;
 /// Steps per wavefront (at most; a wavefront needs 2K + 2 blocks): `World::skew_k`'s default.
 pub(crate) const SKEW_K: usize = 16;
-/// Steps per window (at most): the state saved at its start is what an undone window
-/// returns to.
+/// Steps per window (at most): `World::skew_window`'s default. The state saved at its start
+/// is what an undone window returns to.
 pub(crate) const SKEW_WINDOW: u64 = 1024;
 /// How much farther apart than the cutoff blocks two or more apart must be at a window's
 /// start (each may then move `GUARD`/2 in x; then its range is widened, as far as it stays
@@ -65,7 +65,8 @@ pub(crate) const SKEW_SKIN: f64 = 0.25;
 pub(crate) const SKEW_BLOCK: usize = MOTION_BLOCK;
 
 /// One block's pairs (the seam's: of the last block and block 0), as the global list holds
-/// them, and the positions of the sub-grains it covers at its build.
+/// them, the positions of the sub-grains it covers at its build, and (but the seam's) the
+/// floors of the block's near-base list.
 #[derive(Clone, Debug, Default)]
 struct List {
     i: Vec<u32>,
@@ -80,6 +81,13 @@ struct List {
     /// (Squared) how far a covered sub-grain may move before the list is rebuilt: half the
     /// skin it was built with, squared.
     lim: f64,
+    /// For each covered sub-grain, the floor it must keep above in the base's frame while
+    /// the list is kept by the common-motion test ([`World::skew_kept`]): its y at the build
+    /// less half the skin if it is of the list's block and not on the block's near-base list
+    /// (built at the same time), −∞ otherwise (as `NeighborList::floor`); and the base's
+    /// height at the build. Not used for the seam's list.
+    floor: Vec<f64>,
+    frame_ref: f64,
 }
 
 impl List {
@@ -91,6 +99,7 @@ impl List {
         self.active.clear();
         self.xr.clear();
         self.yr.clear();
+        self.floor.clear();
     }
 }
 
@@ -412,7 +421,7 @@ impl World {
         while self.step < end {
             if self.skew_eligible() {
                 // (Wrap steps inside the window are taken by its blocks: `skew_predict`.)
-                let l = (end - self.step).min(SKEW_WINDOW);
+                let l = (end - self.step).min(self.skew_window.max(1));
                 if l >= self.skew_k as u64 {
                     // A window that ends just before a wrap step leaves the lists joined but not
                     // rebuilt: that step rebuilds them anyway, before they are used (its own
@@ -644,6 +653,7 @@ impl World {
         }
         for t in 0..=nb {
             let cov = sk.covered(t);
+            let own_t = sk.block(t.min(nb - 1));
             let l = &mut sk.lists[t];
             l.zero_shift = all_zero(&l.shift);
             l.active.resize(bits::words(l.mem.len()), 0);
@@ -655,6 +665,14 @@ impl World {
             for r in cov {
                 l.xr.extend_from_slice(&nl.x_ref[r.clone()]);
                 l.yr.extend_from_slice(&nl.y_ref[r]);
+            }
+            // The global near-base list's floors, for the block's own sub-grains (the global
+            // list and it were built at the same time).
+            if t < nb {
+                let own = own_t;
+                l.floor.resize(l.xr.len() - own.len(), f64::NEG_INFINITY);
+                l.floor.extend_from_slice(&nl.floor[own]);
+                l.frame_ref = nl.frame_ref;
             }
         }
         // Near-base lists and slots by block (the global list is in sub-grain order).
@@ -879,9 +897,11 @@ impl World {
                 stale |= moved(&x[r.clone()], &y[r.clone()], &l.xr[at..at + m], &l.yr[at..at + m], lim);
                 at += m;
             }
+        } else if stale && self.skew_common_motion && Self::skew_kept(sk, x, y, t, step) {
+            stale = false;
         }
         if stale {
-            self.skew_rebuild(sk, t);
+            self.skew_rebuild(sk, t, step);
         }
         let l = &mut sk.lists[t];
         self.swap_pairs(l);
@@ -899,9 +919,29 @@ impl World {
         self.kicked.clear();
     }
 
+    /// Whether block list t (not the seam's), some of whose sub-grains have moved more than
+    /// skin/2 since its build, is still complete at the window's step `step` by the common-
+    /// motion test, test (2) of `NeighborList::needs_rebuild`: every position finite, the
+    /// displacements of the list's sub-grains since its build in a box of diagonal at most
+    /// the skin (two of them then closed in by at most the skin, whatever their common
+    /// motion), and the block's sub-grains not on its near-base list above their floors, in
+    /// the base's frame or in the lab's (so still out of the base's reach: see
+    /// `NeighborList::needs_rebuild_blocks`). Run only when the plain test has failed: a
+    /// settled pile's block lists then last about 1.17 times as long
+    /// (docs/PERFORMANCE.md, twenty-third session).
+    fn skew_kept(sk: &Skew, x: &[f64], y: &[f64], t: usize, step: usize) -> bool {
+        let [r, _] = sk.covered(t);
+        let l = &sk.lists[t];
+        let m = crate::sim::neighbors::motion(&x[r.clone()], &y[r], &l.xr, &l.yr, &l.floor, l.lim);
+        let [x0, x1, y0, y1, above] = m.bounds;
+        let (wx, wy) = (x1 - x0, y1 - y0);
+        let frame = sk.drives[step].y;
+        m.finite && wx * wx + wy * wy <= 4.0 * l.lim && above >= (frame - l.frame_ref).min(0.0)
+    }
+
     /// Rebuild list t (and, for a block's list, the block's near-base list and slots) from
-    /// the positions now, carrying the memories of its contacts.
-    fn skew_rebuild(&mut self, sk: &mut Skew, t: usize) {
+    /// the positions at the window's step `step`, carrying the memories of its contacts.
+    fn skew_rebuild(&mut self, sk: &mut Skew, t: usize, step: usize) {
         let nb = sk.nb;
         let (own, lower, with_own) = match t {
             0 => (sk.block(0), None, true),
@@ -956,8 +996,13 @@ impl World {
         if t == nb {
             return;
         }
-        // The block's near-base list, as the global rebuild makes it, its slots carried.
+        // The block's near-base list, as the global rebuild makes it, its slots carried, and
+        // the floors of the others.
         let drive_lim = self.drive.amplitude + self.profile.reach(self.model.wall_range, self.model.r_g) + 0.5 * sk.skin;
+        let l = &mut sk.lists[t];
+        l.floor.resize(l.xr.len() - own.len(), f64::NEG_INFINITY);
+        l.floor.extend(own.clone().map(|k| if y[k] < drive_lim { f64::NEG_INFINITY } else { y[k] - 0.5 * sk.skin }));
+        l.frame_ref = sk.drives[step].y;
         let old = &sk.base[t];
         let bb = &mut sk.spare_base;
         bb.near.clear();
@@ -1117,6 +1162,42 @@ mod tests {
         let (taken, fell_back) = skewed.skew_windows();
         eprintln!("settled: {taken} windows, {fell_back} fell back");
         assert!(taken >= 1, "settled: {taken} windows, {fell_back} fell back");
+        // The common-motion test kept lists the plain test would have rebuilt (the same bits
+        // without it, and more builds).
+        let mut skewed_c0 = skewed.clone();
+        skewed_c0.skew_common_motion = false;
+        let (b_kept, b_plain) = (skewed.skew_builds(), skewed_c0.skew_builds());
+        skewed_c0.run(1000).unwrap();
+        let (mut again, mut plain_again) = (skewed.clone(), plain.clone());
+        again.run(1000).unwrap();
+        plain_again.run(1000).unwrap();
+        assert_eq!(plain_again.state_hash(), skewed_c0.state_hash(), "settled, plain motion test: apart after 2000 steps");
+        assert_eq!(plain_again.state_hash(), again.state_hash(), "settled: apart after 2000 steps");
+        let (kept, rebuilt) = (again.skew_builds() - b_kept, skewed_c0.skew_builds() - b_plain);
+        eprintln!("settled: {kept} block builds with the common-motion test, {rebuilt} without");
+        assert!(5 * kept < 4 * rebuilt, "the common-motion test kept few lists: {kept} builds against {rebuilt}");
+        // The pile lifted clear of the base's reach and let fall: it moves as a whole, so the
+        // common-motion test holds all the way down, and the floors alone have the block
+        // lists (with their near-base lists, empty at the start) rebuilt in time for the base.
+        let mut falling = plain.clone();
+        let reach = falling.drive.amplitude + falling.profile.reach(falling.model.wall_range, falling.model.r_g);
+        let lift = reach + SKEW_SKIN - falling.subs.y.iter().fold(f64::INFINITY, |a, &v| a.min(v));
+        for k in 0..falling.grains.len() {
+            falling.grains.y[k] += lift;
+            falling.grains.vy[k] = 0.0;
+        }
+        falling.refresh().unwrap();
+        assert_eq!(falling.near_base_count(), 0);
+        let mut falling_skewed = falling.clone();
+        falling_skewed.skew_allowed = true;
+        let before_f = falling_skewed.skew_windows();
+        // (Under the drag it falls at about 0.1 per time unit: 20 time units.)
+        falling.run(4000).unwrap();
+        falling_skewed.run(4000).unwrap();
+        assert!(falling.near_base_count() > falling.grains.len() / 10, "the pile did not reach the base: {} near", falling.near_base_count());
+        assert_eq!(falling.state_hash(), falling_skewed.state_hash(), "falling: apart after 4000 steps");
+        let (taken_f, fell_f) = falling_skewed.skew_windows();
+        assert!(taken_f - before_f.0 >= 1 && fell_f == before_f.1, "falling: {:?} windows against {before_f:?}", (taken_f, fell_f));
         // The pile moved back by one tooth (not wrapped: the step is not a wrap step), so that
         // the grains of the first tooth lie just outside the box: the next wrap step, inside
         // a window, wraps them across the seam.
