@@ -17,8 +17,10 @@ pub struct BenchArgs {
     /// teeth scaled with Λ), comma-separated; `--wide ''` for none.
     #[arg(long, value_delimiter = ',', default_value = "1000,10000,100000")]
     pub wide: Vec<String>,
-    /// Steps per timed sample (default: about 4·10⁷ sub-grain-steps, at least 200 steps,
-    /// rounded to a whole number of drive periods, at least one).
+    /// Steps per timed sample (default: about 4·10⁷ sub-grain-steps, at least 200 steps, and
+    /// at least 1792 in a scene that takes time-skewed windows, so that a sample pays for
+    /// its windows' starts and ends about as a long run does; rounded to a whole number of
+    /// drive periods, at least one).
     #[arg(long, value_parser = super::positive_u64)]
     pub steps: Option<u64>,
     /// Simulated time per timed sample instead of --steps.
@@ -79,7 +81,10 @@ pub fn execute(a: BenchArgs) -> Result<()> {
         let steps = match (a.steps, a.duration) {
             (Some(n), _) => n,
             (None, Some(t)) => ((t / s.run.dt).round() as u64).max(1),
-            (None, None) => whole_periods(&s, ((4e7 / subs as f64).round() as u64).max(200)),
+            (None, None) => {
+                let least = if crate::World::new(&s)?.takes_windows() { perf::WINDOWED_SAMPLE_STEPS } else { 200 };
+                whole_periods(&s, ((4e7 / subs as f64).round() as u64).max(least))
+            }
         };
         let w = perf::settled(&s, a.settle, steps)?;
         let mut sampler = perf::Sampler::new(w, steps, &a.observers);
@@ -109,7 +114,7 @@ pub fn execute(a: BenchArgs) -> Result<()> {
         }
     }
     println!(
-        "steps/s and ns/sub: fastest of {} samples{}, each after {} untimed steps (by default each a whole number of drive periods), stage timer off; µs per stage: stage timer on (it adds ~0.03 µs per stage; monomer-only Verlet scenes do the body stage in the corrector's pass, timed as correct, and the rebuild test's pass in the prediction's, timed as predict; monomer piles of 30 000 sub-grains or more take time-skewed windows with the timer off, the plain step with it on, which the stage columns show); build: steps per neighbour-list build; pairs: listed pairs; near: sub-grains tested against the base; rot: any rotational degree of freedom",
+        "steps/s and ns/sub: fastest of {} samples{}, each after {} untimed steps (by default each a whole number of drive periods, at least 1792 steps where time-skewed windows are taken), stage timer off; µs per stage: stage timer on (it adds ~0.03 µs per stage; monomer-only Verlet scenes do the body stage in the corrector's pass, timed as correct, and the rebuild test's pass in the prediction's, timed as predict; monomer piles of 30 000 sub-grains or more take time-skewed windows with the timer off, the plain step with it on, which the stage columns show); build: steps per neighbour-list build; pairs: listed pairs; near: sub-grains tested against the base; rot: any rotational degree of freedom",
         a.repeats,
         if a.interleave {
             " (taken round-robin across the scenes)"

@@ -414,6 +414,11 @@ impl World {
             && self.subs.len() / self.skew_block >= 2 * self.skew_k + 2
     }
 
+    /// Whether `run` takes this world's steps by time-skewed windows (as it is now).
+    pub fn takes_windows(&self) -> bool {
+        self.skew_eligible()
+    }
+
     /// Advance `n` steps: by windows of time-skewed steps where the world allows them
     /// (`skew_eligible`), by `step` otherwise. The same bits either way.
     pub fn run(&mut self, n: u64) -> Result<()> {
