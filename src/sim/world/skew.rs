@@ -10,8 +10,11 @@
 //! cache: task (b, k) predicts block b to step k, runs the pairs whose higher sub-grain is in
 //! it, and corrects block b − 1, whose pairs are then all done (the schedule of
 //! `examples/skew_bound.rs`, with its seam tile). Each block's pair list, near-base list and
-//! base slots are its own, rebuilt by their own test (no sub-grain of the list's blocks has
-//! moved skin/2 since its build) when the wavefront reaches them, with `sim::strip`.
+//! base slots are its own, rebuilt by their own test when the wavefront reaches them, with
+//! `sim::strip`: kept while no sub-grain of the list's two blocks has moved skin/2 since its
+//! build, or else while their displacements lie in a box of diagonal at most the skin and
+//! the block's sub-grains off its near-base list keep above their floors (the global list's
+//! tests (1) and (2), `World::skew_kept`).
 //!
 //! The same bits as the plain step: the sums are order-free (`sim::fixed`), the lists hold
 //! every contact whenever they are used, and each block wraps its grains into the box at the
