@@ -227,9 +227,7 @@ impl NeighborList {
         if !m.finite {
             return true;
         }
-        let [x0, x1, y0, y1, above] = m.bounds;
-        let (wx, wy) = (x1 - x0, y1 - y0);
-        !(wx * wx + wy * wy <= s2 && above >= frame - self.frame_ref && self.within_stray(&m))
+        !(m.boxed(s2, frame - self.frame_ref) && self.within_stray(&m))
     }
 
     /// No sub-grain of motion `m` has moved more than r_g in x (tests (2) and (3)): rebuilds
@@ -541,6 +539,15 @@ impl Motion {
             bounds: [a[0].min(b[0]), a[1].max(b[1]), a[2].min(b[2]), a[3].max(b[3]), a[4].min(b[4])],
             d2max: self.d2max.max(o.d2max),
         }
+    }
+
+    /// The box and floors of test (2) of [`NeighborList::needs_rebuild`] (meaningful when
+    /// `finite`): the displacements lie in a box whose squared diagonal is at most `s2`, and
+    /// every sub-grain is at least `lift` above its floor.
+    pub(crate) fn boxed(&self, s2: f64, lift: f64) -> bool {
+        let [x0, x1, y0, y1, above] = self.bounds;
+        let (wx, wy) = (x1 - x0, y1 - y0);
+        wx * wx + wy * wy <= s2 && above >= lift
     }
 }
 

@@ -661,7 +661,7 @@ impl World {
         }
         for t in 0..=nb {
             let cov = sk.covered(t);
-            let own_t = sk.block(t.min(nb - 1));
+            let own = (t < nb).then(|| sk.block(t));
             let l = &mut sk.lists[t];
             l.zero_shift = all_zero(&l.shift);
             l.active.resize(bits::words(l.mem.len()), 0);
@@ -676,8 +676,7 @@ impl World {
             }
             // The global near-base list's floors, for the block's own sub-grains (the global
             // list and it were built at the same time).
-            if t < nb {
-                let own = own_t;
+            if let Some(own) = own {
                 l.floor.resize(l.xr.len() - own.len(), f64::NEG_INFINITY);
                 l.floor.extend_from_slice(&nl.floor[own]);
                 l.frame_ref = nl.frame_ref;
@@ -941,10 +940,8 @@ impl World {
         let [r, _] = sk.covered(t);
         let l = &sk.lists[t];
         let m = crate::sim::neighbors::motion(&x[r.clone()], &y[r], &l.xr, &l.yr, &l.floor, l.lim);
-        let [x0, x1, y0, y1, above] = m.bounds;
-        let (wx, wy) = (x1 - x0, y1 - y0);
-        let frame = sk.drives[step].y;
-        m.finite && wx * wx + wy * wy <= 4.0 * l.lim && above >= (frame - l.frame_ref).min(0.0)
+        // (4 lim is the skin squared.)
+        m.finite && m.boxed(4.0 * l.lim, (sk.drives[step].y - l.frame_ref).min(0.0))
     }
 
     /// Rebuild list t (and, for a block's list, the block's near-base list and slots) from
@@ -1007,15 +1004,22 @@ impl World {
         // The block's near-base list, as the global rebuild makes it, its slots carried, and
         // the floors of the others.
         let drive_lim = self.drive.amplitude + self.profile.reach(self.model.wall_range, self.model.r_g) + 0.5 * sk.skin;
+        let half_skin = 0.5 * sk.skin;
         let l = &mut sk.lists[t];
         l.floor.resize(l.xr.len() - own.len(), f64::NEG_INFINITY);
-        l.floor.extend(own.clone().map(|k| if y[k] < drive_lim { f64::NEG_INFINITY } else { y[k] - 0.5 * sk.skin }));
         l.frame_ref = sk.drives[step].y;
         let old = &sk.base[t];
         let bb = &mut sk.spare_base;
         bb.near.clear();
         bb.mem_n.clear();
-        bb.near.extend(own.filter(|&k| y[k] < drive_lim).map(|k| k as u32));
+        for k in own {
+            if y[k] < drive_lim {
+                bb.near.push(k as u32);
+                l.floor.push(f64::NEG_INFINITY);
+            } else {
+                l.floor.push(y[k] - half_skin);
+            }
+        }
         let nn = bb.near.len();
         // The slots' storage is the spare's (another block's old slots): a slot counts only
         // its first n contacts, so a slot without contacts needs only n = 0 (a 200-byte slot
