@@ -934,7 +934,7 @@ impl World {
     /// motion), and the block's sub-grains not on its near-base list above their floors, in
     /// the base's frame or in the lab's (so still out of the base's reach: see
     /// `NeighborList::needs_rebuild_blocks`). Run only when the plain test has failed: a
-    /// settled pile's block lists then last about 1.17 times as long
+    /// settled 10⁵ pile's block lists then last 32.1 block-steps instead of 25.1
     /// (docs/PERFORMANCE.md, twenty-third session).
     fn skew_kept(sk: &Skew, x: &[f64], y: &[f64], t: usize, step: usize) -> bool {
         let [r, _] = sk.covered(t);
