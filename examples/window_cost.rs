@@ -9,7 +9,8 @@
 //! 100 windows of 20 steps, each one `run` call), prints the start and end per window in ns
 //! per sub-grain, and what that is per sub-grain-step in samples of 448 steps (the bench's
 //! 10⁵ samples, one drive period: one window) and of 1792 (`settled_scaling`'s: two windows,
-//! as a window takes at most 1024 steps).
+//! as a window takes at most 1024 steps); and the start and end by phase
+//! (`World::skew_phase_seconds`).
 
 use grain_ratchet::World;
 use grain_ratchet::perf::wide_scene;
@@ -31,6 +32,8 @@ fn main() {
     let (taken, fell_back) = w.skew_windows();
     assert!(taken == windows as u64 && fell_back == 0, "{taken} windows taken, {fell_back} fell back");
     let per = (all - waves) * 1e9 / windows as f64 / n as f64;
+    let phases: Vec<String> = w.skew_phase_seconds().iter().map(|(k, v)| format!("{k} {:.1}", v * 1e9 / windows as f64 / n as f64)).collect();
+    println!("by phase, ns per sub-grain per window: {}", phases.join(", "));
     println!(
         "{windows} windows of {steps} steps: start and end {per:.1} ns per sub-grain per window; {:.2} ns per sub-grain-step in samples of 448 steps (one window), {:.2} in 1792 (two)",
         per / 448.0,

@@ -90,6 +90,17 @@ fn predict_dof_into<const PV: bool>(x: &mut [f64], v: &[f64], a: &[f64], pv: &mu
     }
 }
 
+/// [`predict_dof_into`] of a window's block, lean, with the position only in the sub-grain's
+/// `sx` (read and written).
+#[inline(always)]
+fn predict_dof_in_place(sx: &mut [f64], v: &[f64], a: &[f64], sv: &mut [f64], dt: f64, h: f64) {
+    let n = sx.len();
+    let (v, a, sv) = (&v[..n], &a[..n], &mut sv[..n]);
+    for k in 0..n {
+        (sx[k], sv[k]) = predict_one(sx[k], v[k], a[k], dt, h);
+    }
+}
+
 /// One degree of freedom's prediction: the position x + (v dt + a h), with h = dt²/2, and
 /// the predicted velocity v + a dt (the arithmetic every monomer prediction shares, so that
 /// its passes give the same bits).
@@ -163,10 +174,15 @@ dispatch! {
 /// The lean [`predict_monomers_block`] of a time-skewed window's block (`sim::world::skew`),
 /// with the block's force sums zeroed and whether every new x lies in [`l0`, `h0`] (false for
 /// a NaN): the window's per-block pass, compiled with the wide vectors too (the range test
-/// was a `bool` fold in the baseline build).
+/// was a `bool` fold in the baseline build). In a window the positions are the sub-grains'
+/// alone: the prediction reads and writes `s.x`, `s.y` (a monomer's sub-grain is its
+/// centre) and leaves the grains' `x`, `y` as they were, which the window writes back at its
+/// end (two arrays fewer written per step; the same arithmetic, so the same bits).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn predict_monomers_block_skew(g: &mut Grains, s: &mut Subs, dt: f64, lo: usize, hi: usize, l0: f64, h0: f64) -> bool {
-    predict_monomers_block(g, s, dt, lo, hi, true);
+    let h = 0.5 * dt * dt;
+    predict_dof_in_place(&mut s.x[lo..hi], &g.vx[lo..hi], &g.ax[lo..hi], &mut s.vx[lo..hi], dt, h);
+    predict_dof_in_place(&mut s.y[lo..hi], &g.vy[lo..hi], &g.ay[lo..hi], &mut s.vy[lo..hi], dt, h);
     s.fx[lo..hi].fill(0.0);
     s.fy[lo..hi].fill(0.0);
     let inside = s.x[lo..hi].iter().fold(0usize, |n, &x| n + ((l0 <= x) & (x <= h0)) as usize);
@@ -429,7 +445,8 @@ dispatch! {
 /// (`sim::world::skew`: the two are consecutive tasks of a wavefront's diagonal, with nothing
 /// between them that reads the block): for grains `lo..hi` of a lean monomer world with
 /// fixed-point sums, [`verlet_body_correct_monomers_lean`] (with `kick`, the impulses),
-/// then [`predict_monomers_block_skew`] with its range [`l0`, `h0`], then the motion tests of
+/// then [`predict_monomers_block_skew`] with its range [`l0`, `h0`] (the positions in the
+/// sub-grains' arrays alone, as there), then the motion tests of
 /// the block against `refs` (`moved_twice`). Per grain the same arithmetic in the same
 /// order as the three passes, so the same bits; the state is read once instead of three
 /// times. The force sums are left zero, as the prediction leaves them.
@@ -459,14 +476,13 @@ pub(crate) fn verlet_correct_predict_monomers_lean(
     let (sfx, sfy, svx, svy) = (&mut s.fx[lo..hi], &mut s.fy[lo..hi], &mut s.vx[lo..hi], &mut s.vy[lo..hi]);
     let (sx, sy, sjx, sjy) = (&mut s.x[lo..hi], &mut s.y[lo..hi], &mut s.jx[lo..hi], &mut s.jy[lo..hi]);
     let (vx, vy, ax, ay) = (&mut g.vx[lo..hi], &mut g.vy[lo..hi], &mut g.ax[lo..hi], &mut g.ay[lo..hi]);
-    let (gx, gy) = (&mut g.x[lo..hi], &mut g.y[lo..hi]);
     let (xr1, yr1, xr2, yr2) = (&refs.xr1[..n], &refs.yr1[..n], &refs.xr2[..n], &refs.yr2[..n]);
     use super::fixed::{value, value_small};
     let (acc, inside, moved) = match (kick, fast) {
-        (false, true) => correct_predict::<false>(c, sfx, sfy, svx, svy, sx, sy, sjx, sjy, vx, vy, ax, ay, gx, gy, xr1, yr1, xr2, yr2, value_small),
-        (false, false) => correct_predict::<false>(c, sfx, sfy, svx, svy, sx, sy, sjx, sjy, vx, vy, ax, ay, gx, gy, xr1, yr1, xr2, yr2, value),
-        (true, true) => correct_predict::<true>(c, sfx, sfy, svx, svy, sx, sy, sjx, sjy, vx, vy, ax, ay, gx, gy, xr1, yr1, xr2, yr2, value_small),
-        (true, false) => correct_predict::<true>(c, sfx, sfy, svx, svy, sx, sy, sjx, sjy, vx, vy, ax, ay, gx, gy, xr1, yr1, xr2, yr2, value),
+        (false, true) => correct_predict::<false>(c, sfx, sfy, svx, svy, sx, sy, sjx, sjy, vx, vy, ax, ay, xr1, yr1, xr2, yr2, value_small),
+        (false, false) => correct_predict::<false>(c, sfx, sfy, svx, svy, sx, sy, sjx, sjy, vx, vy, ax, ay, xr1, yr1, xr2, yr2, value),
+        (true, true) => correct_predict::<true>(c, sfx, sfy, svx, svy, sx, sy, sjx, sjy, vx, vy, ax, ay, xr1, yr1, xr2, yr2, value_small),
+        (true, false) => correct_predict::<true>(c, sfx, sfy, svx, svy, sx, sy, sjx, sjy, vx, vy, ax, ay, xr1, yr1, xr2, yr2, value),
     };
     CorrectPredict { finite: !any_non_finite(acc), inside: inside == n, moved }
 }
@@ -506,8 +522,6 @@ fn correct_predict<const KICK: bool>(
     vy: &mut [f64],
     ax: &mut [f64],
     ay: &mut [f64],
-    gx: &mut [f64],
-    gy: &mut [f64],
     xr1: &[f64],
     yr1: &[f64],
     xr2: &[f64],
@@ -518,7 +532,7 @@ fn correct_predict<const KICK: bool>(
     let Consts { b, dt, m, inv, l0, h0, lim1, lim2 } = c;
     let (h, hh) = (0.5 * dt, 0.5 * dt * dt);
     let (sfx, sfy, svx, svy, sx, sy, sjx, sjy) = (&mut sfx[..n], &mut sfy[..n], &mut svx[..n], &mut svy[..n], &mut sx[..n], &mut sy[..n], &mut sjx[..n], &mut sjy[..n]);
-    let (vy, ax, ay, gx, gy) = (&mut vy[..n], &mut ax[..n], &mut ay[..n], &mut gx[..n], &mut gy[..n]);
+    let (vy, ax, ay) = (&mut vy[..n], &mut ax[..n], &mut ay[..n]);
     let (xr1, yr1, xr2, yr2) = (&xr1[..n], &yr1[..n], &xr2[..n], &yr2[..n]);
     // (The motion tests as integer ors: a `bool` or-ed per element is packed into bytes
     // every iteration.)
@@ -534,11 +548,11 @@ fn correct_predict<const KICK: bool>(
         (vx[k], vy[k], ax[k], ay[k]) = (c.vx, c.vy, c.ax, c.ay);
         sfx[k] = 0.0;
         sfy[k] = 0.0;
-        // The prediction (`predict_dof_into`) from the corrected state.
-        let (xn, pxn) = predict_one(gx[k], c.vx, c.ax, dt, hh);
-        let (yn, pyn) = predict_one(gy[k], c.vy, c.ay, dt, hh);
-        (gx[k], sx[k], svx[k]) = (xn, xn, pxn);
-        (gy[k], sy[k], svy[k]) = (yn, yn, pyn);
+        // The prediction (`predict_dof_in_place`) from the corrected state.
+        let (xn, pxn) = predict_one(sx[k], c.vx, c.ax, dt, hh);
+        let (yn, pyn) = predict_one(sy[k], c.vy, c.ay, dt, hh);
+        (sx[k], svx[k]) = (xn, pxn);
+        (sy[k], svy[k]) = (yn, pyn);
         inside += ((l0 <= xn) & (xn <= h0)) as u64;
         m1 |= strayed(xn, yn, xr1[k], yr1[k], lim1) as u64;
         m2 |= strayed(xn, yn, xr2[k], yr2[k], lim2) as u64;

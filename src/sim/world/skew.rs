@@ -185,6 +185,8 @@ pub(crate) struct Skew {
     pub(crate) fallbacks: u64,
     /// Seconds spent in windows taken, all told and in their wavefronts (diagnostics).
     window_secs: f64,
+    /// Seconds in the windows' starts and ends by phase: [`World::skew_phase_seconds`].
+    phase_secs: [f64; 6],
     wavefront_secs: f64,
 }
 
@@ -460,6 +462,14 @@ impl World {
         (self.skew.window_secs, self.skew.wavefront_secs)
     }
 
+    /// [`World::skew_seconds`]'s start and end by phase, seconds: the sort in x, the
+    /// renumbering, the split of the lists by block; at the end the join, the renumbering
+    /// back and the global lists' rebuild (`examples/window_cost.rs` prints them).
+    pub fn skew_phase_seconds(&self) -> [(&'static str, f64); 6] {
+        let p = self.skew.phase_secs;
+        [("sort", p[0]), ("renumber", p[1]), ("split", p[2]), ("join", p[3]), ("renumber back", p[4]), ("rebuild", p[5])]
+    }
+
     /// `l` steps (at least `skew_k`) by a window of wavefronts, or by the plain step if the
     /// window cannot start or is undone. With `rebuild` false the global lists are left as
     /// the blocks' joined, without references: the next step must be a wrap step.
@@ -477,6 +487,7 @@ impl World {
         // the blocks must be strips), and back at its end.
         // (Each key computed once, not per comparison: a rem_euclid is a libm fmod. Keys and
         // indices together are distinct, so the unstable sort's order is the only one.)
+        let t0 = std::time::Instant::now();
         let width = self.width();
         let keyed = &mut re.keyed;
         keyed.clear();
@@ -484,6 +495,8 @@ impl World {
         keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         sk.order.clear();
         sk.order.extend(keyed.iter().map(|e| e.1));
+        sk.phase_secs[0] += t0.elapsed().as_secs_f64();
+        let t0 = std::time::Instant::now();
         let mut inv = std::mem::take(&mut re.inv);
         inv.clear();
         inv.resize(sk.order.len(), 0);
@@ -491,6 +504,8 @@ impl World {
             inv[o as usize] = p as u32;
         }
         self.renumber(&sk.order, &inv, &mut re, &mut saved);
+        sk.phase_secs[1] += t0.elapsed().as_secs_f64();
+        let t0 = std::time::Instant::now();
         // Undone: the grains as saved; the lists, which a window only reads, numbered back.
         let undo = |w: &mut World, mut sk: Skew, mut re: Buffers, mut saved: (Grains, Subs), inv: Vec<u32>| -> Result<()> {
             swap_window_arrays(&mut w.grains, &mut w.subs, &mut saved);
@@ -512,6 +527,7 @@ impl World {
             sk.fallbacks += 1;
             return undo(self, sk, re, saved, inv);
         }
+        sk.phase_secs[2] += t0.elapsed().as_secs_f64();
         let waves = std::time::Instant::now();
         let mut done = 0;
         while done < l as usize && !sk.undo {
@@ -532,6 +548,7 @@ impl World {
             if note.overflow || note.bad.is_some() || note.min_s < -self.leak_depth {
                 // Back in the scene's numbering, with the lists as the window found them (the
                 // positions are the window's).
+                self.positions_to_grains();
                 self.renumber(&inv, &sk.order, &mut re, &mut saved);
                 self.step = at;
                 self.min_base_distance = note.min_s;
@@ -558,8 +575,14 @@ impl World {
         self.skew_builds += sk.builds;
         sk.builds = 0;
         sk.windows += 1;
+        self.positions_to_grains();
+        let t0 = std::time::Instant::now();
         self.skew_join(&mut sk);
+        sk.phase_secs[3] += t0.elapsed().as_secs_f64();
+        let t0 = std::time::Instant::now();
         self.renumber(&inv, &sk.order, &mut re, &mut saved);
+        sk.phase_secs[4] += t0.elapsed().as_secs_f64();
+        let t0 = std::time::Instant::now();
         (re.saved, re.inv) = (Some(saved), inv);
         sk.buf = re;
         let done = if rebuild {
@@ -569,10 +592,19 @@ impl World {
             debug_assert!(self.wraps_at(self.step + 1));
             Ok(())
         };
+        sk.phase_secs[5] += t0.elapsed().as_secs_f64();
         sk.wavefront_secs += waves;
         sk.window_secs += began.elapsed().as_secs_f64();
         self.skew = sk;
         done
+    }
+
+    /// The grains' positions from their sub-grains' at a window's end: in a window only the
+    /// sub-grains' are kept (`integrate::predict_monomers_block_skew`; a monomer's sub-grain
+    /// is its centre).
+    fn positions_to_grains(&mut self) {
+        self.grains.x.copy_from_slice(&self.subs.x);
+        self.grains.y.copy_from_slice(&self.subs.y);
     }
 
     /// Split the global lists and base slots by block (the global ones are only read: the
@@ -805,8 +837,8 @@ impl World {
             // list that holds it is rebuilt by its test before it is used.
             let (g, s, width) = (&mut self.grains, &mut self.subs, sk.width);
             for k in r.clone() {
-                if let Some((x, im)) = wrap_into(g.x[k], width) {
-                    g.x[k] = x;
+                // (In a window the position is the sub-grain's: `predict_monomers_block_skew`.)
+                if let Some((x, im)) = wrap_into(s.x[k], width) {
                     g.image[k] += im;
                     s.x[k] = x;
                     // (Its range in the block's frame is then found by `Skew::range`.)
