@@ -6,9 +6,11 @@
 //! and whose lower index is in b or in given earlier blocks (b − 1; block 0 for the list
 //! across the periodic seam). Only those few blocks are binned, in a cell grid over their
 //! own bounding box, with every position taken to the minimum image of the block's first
-//! sub-grain, so that the seam needs no special case. The pairs come out by higher index, and
-//! for each in cell order, with the shift convention of [`super::neighbors::NeighborList`]:
-//! the separation is x_lo − x_hi + shift.
+//! sub-grain, so that the seam needs no special case. The pairs come out with the shift
+//! convention of [`super::neighbors::NeighborList`] (the separation is x_lo − x_hi + shift),
+//! in no order that anything relies on (a window's sums are order-free): the lower blocks'
+//! sub-grains and the block's own are binned apart, so that a pair within the block is tried
+//! once, from a half stencil, and not twice (docs/PERFORMANCE.md, twenty-fourth session).
 //!
 //! The cell grid is skipped (every candidate tried) when the blocks are so spread in y that
 //! it would have many more cells than sub-grains (a grain thrown high above the pile).
@@ -28,6 +30,12 @@ pub struct StripScratch {
     /// Cell column and row of each item.
     cell_of: Vec<(u32, u32)>,
     items: Vec<(f64, f64, u32, f64)>,
+    /// `sorted`, `shift` and `cell_start` of the block's own sub-grains (the others' are of
+    /// the lower blocks' sub-grains binned), and each own sub-grain's place in `own_sorted`.
+    own_sorted: Vec<(f64, f64, u32)>,
+    own_shift: Vec<f64>,
+    own_start: Vec<u32>,
+    own_slot: Vec<u32>,
 }
 
 /// The pairs closer than `cutoff` whose higher sub-grain lies in `own` and lower in one of
@@ -129,50 +137,48 @@ pub fn block_pairs(
         return;
     }
     let ncell = nx * ny;
-    let (start, cursor, cell_of) = (&mut scratch.cell_start, &mut scratch.cursor, &mut scratch.cell_of);
-    let (sorted, shift) = (&mut scratch.sorted, &mut scratch.shift);
-    start.clear();
-    start.resize(ncell + 1, 0);
-    cell_of.clear();
+    let nlow = n - own.len();
+    let StripScratch { sorted, shift, cell_start, cursor, cell_of, own_sorted, own_shift, own_start, own_slot, .. } = scratch;
     let (nxf, nyf) = ((nx - 1) as f64, (ny - 1) as f64);
+    cell_of.clear();
     for &(xs, ys, _, _) in items.iter() {
         let cx = ((xs - xmin) / cutoff).max(0.0).min(nxf) as usize;
         let cy = ((ys - ymin) / cutoff).max(0.0).min(nyf) as usize;
         cell_of.push((cx as u32, cy as u32));
-        start[cx * ny + cy + 1] += 1;
     }
-    let mut acc = 0;
-    for v in start.iter_mut() {
-        acc += *v;
-        *v = acc;
-    }
-    sorted.clear();
-    sorted.resize(n, (0.0, 0.0, 0));
-    shift.clear();
-    shift.resize(n, 0.0);
-    cursor.clear();
-    cursor.extend_from_slice(&start[..ncell]);
-    for (t, &(xs, ys, k, s)) in items.iter().enumerate() {
-        let (cx, cy) = cell_of[t];
-        let c = cx as usize * ny + cy as usize;
-        let at = cursor[c] as usize;
-        sorted[at] = (xs, ys, k);
-        shift[at] = s;
-        cursor[c] += 1;
-    }
-    // The block's sub-grains by index (they are the last `own.len()` items, in order). Every
-    // candidate is written at slot m and m advanced by whether it is a pair (branch free: the
-    // test is unpredictable).
-    for t in n - own.len()..n {
+    // Two grids over the same cells: the lower blocks' sub-grains and the block's own. In each
+    // cell the sub-grains keep the order of `items`, which is by index.
+    bin(&items[..nlow], &cell_of[..nlow], ny, ncell, cell_start, cursor, sorted, shift, None);
+    bin(&items[nlow..], &cell_of[nlow..], ny, ncell, own_start, cursor, own_sorted, own_shift, Some(own_slot));
+    // The block's sub-grains by index (the last `own.len()` items). Each takes the lower
+    // blocks' sub-grains in its 3 × 3 cells, and (with `with_own`) the block's own in half of
+    // them: its own cell up to itself (the lower indices: a cell is in index order), the cell
+    // above and the three of the next column, so that each pair of the block is tried once,
+    // from the lower cell of the two. Every candidate is written at slot m and m advanced by
+    // whether it is a pair (branch free: the test is unpredictable).
+    for u in 0..own.len() {
+        let t = nlow + u;
         let (xa, ya, ka, sa) = items[t];
         let (cx, cy) = (cell_of[t].0 as usize, cell_of[t].1 as usize);
         let (r0, r1) = (cy.saturating_sub(1), (cy + 1).min(ny - 1));
-        let runs = (cx.saturating_sub(1)..=(cx + 1).min(nx - 1)).map(|ex| (start[ex * ny + r0] as usize, start[ex * ny + r1 + 1] as usize));
-        let mut runs_a = [(0usize, 0usize); 3];
+        let mut low = [(0usize, 0usize); 3];
         let mut room = 0;
-        for (slot, r) in runs_a.iter_mut().zip(runs) {
-            *slot = r;
-            room += r.1 - r.0;
+        for (slot, ex) in low.iter_mut().zip(cx.saturating_sub(1)..=(cx + 1).min(nx - 1)) {
+            *slot = (cell_start[ex * ny + r0] as usize, cell_start[ex * ny + r1 + 1] as usize);
+            room += slot.1 - slot.0;
+        }
+        let mut mine = [(0usize, 0usize); 3];
+        if with_own {
+            let c = cx * ny + cy;
+            mine[0] = (own_start[c] as usize, own_slot[u] as usize);
+            if cy + 1 < ny {
+                mine[1] = (own_start[c + 1] as usize, own_start[c + 2] as usize);
+            }
+            if cx + 1 < nx {
+                let e = (cx + 1) * ny;
+                mine[2] = (own_start[e + r0] as usize, own_start[e + r1 + 1] as usize);
+            }
+            room += mine.iter().map(|r| r.1 - r.0).sum::<usize>();
         }
         pi.reserve(room);
         pj.reserve(room);
@@ -180,15 +186,27 @@ pub fn block_pairs(
         let m0 = pi.len();
         let (si, sj, ss) = (&mut pi.spare_capacity_mut()[..room], &mut pj.spare_capacity_mut()[..room], &mut shifts.spare_capacity_mut()[..room]);
         let mut m = 0;
-        for &(lo, hi) in &runs_a {
+        for &(lo, hi) in &low {
             for b in lo..hi {
                 let (xb, yb, kb) = sorted[b];
                 let (dx, dy) = (xb - xa, yb - ya);
-                // m < room: one slot per candidate at most.
+                // m < room: one slot per candidate at most. (Every lower index is below the
+                // block's.)
                 si[m].write(kb);
                 sj[m].write(ka);
                 ss[m].write(shift[b] - sa);
-                m += (takes(kb, ka) & (dx * dx + dy * dy < c2)) as usize;
+                m += (dx * dx + dy * dy < c2) as usize;
+            }
+        }
+        for &(lo, hi) in &mine {
+            for b in lo..hi {
+                let (xb, yb, kb) = own_sorted[b];
+                let (dx, dy) = (xb - xa, yb - ya);
+                let (sb, up) = (own_shift[b], kb > ka);
+                si[m].write(if up { ka } else { kb });
+                sj[m].write(if up { kb } else { ka });
+                ss[m].write(if up { sa - sb } else { sb - sa });
+                m += (dx * dx + dy * dy < c2) as usize;
             }
         }
         // SAFETY: the first m ≤ room spare slots of each were written above.
@@ -197,6 +215,54 @@ pub fn block_pairs(
             pj.set_len(m0 + m);
             shifts.set_len(m0 + m);
         }
+    }
+}
+
+/// Bin `items` (with their cells `cell_of`, column-major in `ncell` cells of `ny` rows): the
+/// cells' starts in `start` (`ncell` + 1 of them), the items in cell order, each cell's in
+/// the order given, in `sorted` and `shift`; with `slot`, each item's place in `sorted`.
+#[allow(clippy::too_many_arguments)]
+fn bin(
+    items: &[(f64, f64, u32, f64)],
+    cell_of: &[(u32, u32)],
+    ny: usize,
+    ncell: usize,
+    start: &mut Vec<u32>,
+    cursor: &mut Vec<u32>,
+    sorted: &mut Vec<(f64, f64, u32)>,
+    shift: &mut Vec<f64>,
+    mut slot: Option<&mut Vec<u32>>,
+) {
+    let cell = |t: usize| cell_of[t].0 as usize * ny + cell_of[t].1 as usize;
+    start.clear();
+    start.resize(ncell + 1, 0);
+    for t in 0..items.len() {
+        start[cell(t) + 1] += 1;
+    }
+    let mut acc = 0;
+    for v in start.iter_mut() {
+        acc += *v;
+        *v = acc;
+    }
+    sorted.clear();
+    sorted.resize(items.len(), (0.0, 0.0, 0));
+    shift.clear();
+    shift.resize(items.len(), 0.0);
+    if let Some(s) = slot.as_deref_mut() {
+        s.clear();
+        s.resize(items.len(), 0);
+    }
+    cursor.clear();
+    cursor.extend_from_slice(&start[..ncell]);
+    for (t, &(xs, ys, k, s)) in items.iter().enumerate() {
+        let c = cell(t);
+        let at = cursor[c] as usize;
+        sorted[at] = (xs, ys, k);
+        shift[at] = s;
+        if let Some(v) = slot.as_deref_mut() {
+            v[t] = at as u32;
+        }
+        cursor[c] += 1;
     }
 }
 
@@ -245,7 +311,7 @@ mod tests {
                 let lower: Vec<Range<usize>> = if k == 0 { vec![] } else { vec![blk(k - 1)] };
                 let before = gj.len();
                 block_pairs(&x, &y, blk(k), &lower, true, width, cutoff, &mut scratch, &mut gi, &mut gj, &mut gs);
-                assert!(gj[before..].windows(2).all(|w| w[0] <= w[1]), "block {k}: not by higher index");
+                assert!(gi[before..].iter().zip(&gj[before..]).all(|(&i, &j)| i < j && blk(k).contains(&(j as usize))), "block {k}: a pair's higher index outside the block");
             }
             // The seam: the last block's pairs with block 0.
             block_pairs(&x, &y, blk(nb - 1), &[blk(0)], false, width, cutoff, &mut scratch, &mut gi, &mut gj, &mut gs);
