@@ -1012,15 +1012,16 @@ impl World {
             }
         }
         l.active.resize(bits::words(l.i.len()), 0);
+        // Every memory cleared in one fill, then the contacts' carried (a push per pair was a
+        // fifth of this function's time).
+        l.mem.resize(l.i.len(), Mem::default());
         for (p, (&i, &j)) in l.i.iter().zip(&l.j).enumerate() {
             let mut q = heads[j as usize - own.start];
             while q != u32::MAX && old.i[q as usize] != i {
                 q = next[q as usize];
             }
-            if q == u32::MAX {
-                l.mem.push(Mem::default());
-            } else {
-                l.mem.push(old.mem[q as usize]);
+            if q != u32::MAX {
+                l.mem[p] = old.mem[q as usize];
                 bits::set(&mut l.active, p);
             }
         }
