@@ -45,7 +45,8 @@ pub struct BenchArgs {
     /// Take the samples round-robin across the scenes (every scene settled first, the table
     /// printed at the end), so that on a machine whose speed drifts every scene's fastest
     /// sample comes from the same spells: the way to compare scenes, e.g. ns per
-    /// sub-grain-step against N.
+    /// sub-grain-step against N. Also prints each scene's ns per sub-grain-step over the
+    /// first scene's in the same round, the median over the rounds.
     #[arg(long)]
     pub interleave: bool,
     /// Write the table as CSV to this file.
@@ -111,6 +112,21 @@ pub fn execute(a: BenchArgs) -> Result<()> {
             let m = s.finish();
             print_row(&m);
             all.push(m);
+        }
+        if all.len() > 1 {
+            // A round's samples run one after the other, so a spell of the machine falls on
+            // all of them: the ratio within a round resolves what the fastest samples do not
+            // (as `examples/settled_scaling.rs`'s `/row 1`).
+            let per = |m: &Measurement, r: usize| m.samples[r] / m.subs as f64;
+            let ratios: Vec<String> = all[1..]
+                .iter()
+                .map(|m| {
+                    let mut q: Vec<f64> = (0..m.samples.len().min(all[0].samples.len())).map(|r| per(m, r) / per(&all[0], r)).collect();
+                    q.sort_by(f64::total_cmp);
+                    format!("{} {:.3}", m.scene, q[q.len() / 2])
+                })
+                .collect();
+            println!("ns/sub over {}'s in the same round, median of the {} rounds: {}", all[0].scene, a.repeats, ratios.join(", "));
         }
     }
     println!(
