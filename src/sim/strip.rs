@@ -20,18 +20,20 @@ use std::ops::Range;
 /// Scratch of [`block_pairs`], kept between builds.
 #[derive(Clone, Debug, Default)]
 pub struct StripScratch {
-    /// (x taken to the block's image, y, index) of every sub-grain binned, in cell order.
+    /// (x taken to the block's image, y, index) of every lower blocks' sub-grain binned, in
+    /// cell order.
     sorted: Vec<(f64, f64, u32)>,
-    /// The image shift of each binned sub-grain (its x + shift is the x binned), in the
-    /// order of `sorted`.
+    /// The image shift of each of them (its x + shift is the x binned), in the order of
+    /// `sorted`.
     shift: Vec<f64>,
+    /// Where each cell's run of `sorted` starts (and, last, its length).
     cell_start: Vec<u32>,
     cursor: Vec<u32>,
     /// Cell column and row of each item.
     cell_of: Vec<(u32, u32)>,
     items: Vec<(f64, f64, u32, f64)>,
-    /// `sorted`, `shift` and `cell_start` of the block's own sub-grains (the others' are of
-    /// the lower blocks' sub-grains binned), and each own sub-grain's place in `own_sorted`.
+    /// `sorted`, `shift` and `cell_start` of the block's own sub-grains, and each own
+    /// sub-grain's place in `own_sorted`.
     own_sorted: Vec<(f64, f64, u32)>,
     own_shift: Vec<f64>,
     own_start: Vec<u32>,
@@ -111,8 +113,8 @@ pub fn block_pairs(
     let nx = ((xmax - xmin) / cutoff).floor() as usize + 1;
     let ny = ((ymax - ymin) / cutoff).floor() as usize + 1;
     let is_own = |k: u32| own.contains(&(k as usize));
-    // A candidate of a lower block (every index below the block's), or of the block itself
-    // below the probe: one test, branch free below.
+    // (The fallback below, which tries every item.) A candidate of a lower block (every
+    // index below the block's), or of the block itself below the probe: one test.
     let below = if with_own { u32::MAX } else { own.start as u32 };
     let takes = |kb: u32, ka: u32| (kb < ka) & (kb < below);
     let mut push = |lo: u32, hi: u32, shift: f64| {
