@@ -300,7 +300,9 @@ pub struct World {
     pub(crate) pair_mem: Vec<Mem>,
     /// `pair_mem[p].active` as bit p (`sim::bits`; what the pair filter reads: a bit per pair
     /// instead of a 40-byte memory per pair, every step). Kept equal to the memories
-    /// wherever they change (`sync_pair_active` after a rebuild or a restore).
+    /// wherever they change (`sync_pair_active` after a rebuild or a restore). (A time-skewed
+    /// window's block lists hold only the other half: a set bit's memory is active, a clear
+    /// bit's is unspecified; `skew_join` writes the flags from the bits.)
     pub pair_active: Vec<u64>,
     /// The base contacts of the last step: slot q for sub-grain `near_base[q]` (the
     /// near-base sub-grains' slots side by side, so that the base stage walks them in
@@ -1286,8 +1288,10 @@ impl World {
                     // A contact that began this step: its bit set (a continuing one has it).
                     // The bit, not the memory, is asked (the same by the invariant of
                     // `pair_active`): then the memory is only written, and a wide box's step
-                    // does not wait for it to come from beyond the cache.
-                    debug_assert_eq!(word & bit != 0, mem[p].active);
+                    // does not wait for it to come from beyond the cache. (A time-skewed
+                    // block's list leaves the memory of a pair not in contact unwritten at its
+                    // build: only a set bit implies an active memory there.)
+                    debug_assert!(word & bit == 0 || mem[p].active);
                     let k = if word & bit != 0 {
                         None
                     } else {

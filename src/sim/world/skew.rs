@@ -95,10 +95,16 @@ struct List {
 
 impl List {
     fn clear(&mut self) {
+        self.clear_but_mem();
+        self.mem.clear();
+    }
+
+    /// [`List::clear`] but for the memories, whose storage and stale values a rebuild keeps
+    /// ([`World::skew_rebuild`]).
+    fn clear_but_mem(&mut self) {
         self.i.clear();
         self.j.clear();
         self.shift.clear();
-        self.mem.clear();
         self.active.clear();
         self.xr.clear();
         self.yr.clear();
@@ -754,7 +760,9 @@ impl World {
             nl.i.extend_from_slice(&l.i);
             nl.j.extend_from_slice(&l.j);
             nl.shift.extend_from_slice(&l.shift);
-            self.pair_mem.extend_from_slice(&l.mem);
+            // A memory's flag from its active bit (a block list leaves the memories of pairs
+            // not in contact as they were: `skew_rebuild`).
+            self.pair_mem.extend(l.mem.iter().enumerate().map(|(p, m)| Mem { active: bits::get(&l.active, p), ..*m }));
         }
         nl.seal();
         self.sync_pair_active();
@@ -988,7 +996,7 @@ impl World {
         let lower = lower.as_slice();
         let cov = sk.covered(t);
         let mut l = std::mem::take(&mut sk.spare);
-        l.clear();
+        l.clear_but_mem();
         l.lim = 0.25 * sk.skin * sk.skin;
         let (x, y) = (&self.subs.x, &self.subs.y);
         block_pairs(x, y, own.clone(), lower, with_own, self.width(), self.model.r_g + sk.skin, &mut sk.scratch, &mut l.i, &mut l.j, &mut l.shift);
@@ -1012,8 +1020,14 @@ impl World {
             }
         }
         l.active.resize(bits::words(l.i.len()), 0);
-        // Every memory cleared in one fill, then the contacts' carried (a push per pair was a
-        // fifth of this function's time).
+        // Only the contacts' memories are written: a block list's memory of a pair whose
+        // active bit is clear is never read (the pair stage asks the bit, and writes the
+        // memory when a contact begins; the join writes such a memory's flag from its bit),
+        // so the spare's stale values stand for the others. (Until the twenty-fifth session
+        // every memory was cleared by a fill first: at 10⁵ sub-grains that fill was a tenth of
+        // a window's misses of the L2 cache, as `valgrind --tool=callgrind --cache-sim=yes`
+        // counts them; docs/PERFORMANCE.md.) New storage, past the spare's, is filled.
+        l.mem.truncate(l.i.len());
         l.mem.resize(l.i.len(), Mem::default());
         for (p, (&i, &j)) in l.i.iter().zip(&l.j).enumerate() {
             let mut q = heads[j as usize - own.start];
