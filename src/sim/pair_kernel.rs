@@ -37,16 +37,12 @@ pub(crate) struct PairChunk {
     pub fy: [f64; CHUNK],
     pub damp_x: [f64; CHUNK],
     pub damp_y: [f64; CHUNK],
-    /// The force in the units of `sim::fixed` ([`contact_terms_fixed`] only).
-    pub qx: [i64; CHUNK],
-    pub qy: [i64; CHUNK],
 }
 
 impl Default for PairChunk {
     fn default() -> Self {
         let z = [0.0; CHUNK];
-        let q = [0; CHUNK];
-        PairChunk { rx: z, ry: z, vx: z, vy: z, d2: z, d: z, vn: z, fx: z, fy: z, damp_x: z, damp_y: z, qx: q, qy: q }
+        PairChunk { rx: z, ry: z, vx: z, vy: z, d2: z, d: z, vn: z, fx: z, fy: z, damp_x: z, damp_y: z }
     }
 }
 
@@ -55,29 +51,9 @@ dispatch! {
 /// `law.force_along(n, d, v)` and its dashpot part F − k m (R − d) n. Meaningful where
 /// d² < R² (elsewhere computed all the same, and not used).
 pub(crate) fn contact_terms(c: &mut PairChunk, n: usize, law: ContactLaw) {
-    terms::<false>(c, n, law, 0.0);
-}
-}
-
-dispatch! {
-/// [`contact_terms`], and the force quantised for the order-free sums (`fixed::quantize`,
-/// in `qx`, `qy`); true if the force of some contact (d² < `r2`) is out of the sums' range
-/// (`fixed::in_range`). The same values as quantising each contact's force in the pair
-/// loop, a chunk at a time in one vectorised loop instead of one pair at a time.
-pub(crate) fn contact_terms_fixed(c: &mut PairChunk, n: usize, law: ContactLaw, r2: f64) -> bool {
-    terms::<true>(c, n, law, r2)
-}
-}
-
-/// The loop of [`contact_terms`] (with `FIXED`, of [`contact_terms_fixed`]).
-#[inline(always)]
-fn terms<const FIXED: bool>(c: &mut PairChunk, n: usize, law: ContactLaw, r2: f64) -> bool {
-    use super::fixed::{in_range, quantize};
     let n = n.min(CHUNK);
     let (km, range, gsm) = (law.km, law.range, law.gsm);
     let gd = law.gm - law.gsm;
-    // (An integer or: a `bool` or-ed per element would not vectorise.)
-    let mut bad = 0u64;
     for h in 0..n {
         let (rx, ry, vx, vy) = (c.rx[h], c.ry[h], c.vx[h], c.vy[h]);
         let d2 = rx * rx + ry * ry;
@@ -95,13 +71,8 @@ fn terms<const FIXED: bool>(c: &mut PairChunk, n: usize, law: ContactLaw, r2: f6
         c.fy[h] = fy;
         c.damp_x[h] = fx - el * nx;
         c.damp_y[h] = fy - el * ny;
-        if FIXED {
-            c.qx[h] = quantize(fx);
-            c.qy[h] = quantize(fy);
-            bad |= ((d2 < r2) & !(in_range(fx) & in_range(fy))) as u64;
-        }
     }
-    bad != 0
+}
 }
 
 #[cfg(test)]
@@ -144,50 +115,6 @@ mod tests {
                         assert_eq!(w.to_bits(), g.to_bits(), "pair {h} of {n}, wide {wide}");
                     }
                 }
-            }
-        }
-        crate::sim::simd::set(was);
-    }
-
-    /// The fixed-point chunk gives each force quantised as `fixed::quantize` quantises it,
-    /// the other terms as the plain chunk, and flags a force out of range only in contact.
-    #[test]
-    fn fixed_chunk_quantises_as_the_pair_loop() {
-        use crate::sim::fixed::{in_range, quantize};
-        let law = ContactLaw::pair(&ModelParams::default());
-        let r2 = law.range * law.range;
-        let mut rng = SplitMix64::new(9);
-        let was = crate::sim::simd::avx2();
-        for wide in [false, true] {
-            crate::sim::simd::set(wide);
-            for (n, wild) in [(1, None), (5, Some(2)), (77, None), (CHUNK, Some(100)), (CHUNK, Some(usize::MAX))] {
-                let mut c = PairChunk::default();
-                for h in 0..n {
-                    let u = |rng: &mut SplitMix64| rng.uniform() * 2.0 - 1.0;
-                    c.rx[h] = u(&mut rng) * law.range;
-                    c.ry[h] = u(&mut rng) * law.range;
-                    c.vx[h] = u(&mut rng);
-                    c.vy[h] = u(&mut rng);
-                }
-                // One pair with a force far out of range: in contact (flagged) or, past the
-                // chunk's pairs, not looked at.
-                let mut far = 0;
-                if let Some(w) = wild {
-                    far = w.min(CHUNK - 1);
-                    (c.rx[far], c.ry[far], c.vx[far]) = (0.5 * law.range, 0.0, 1e9);
-                }
-                let mut plain = c.clone();
-                contact_terms(&mut plain, n, law);
-                let bad = contact_terms_fixed(&mut c, n, law, r2);
-                let mut want_bad = false;
-                for h in 0..n {
-                    assert_eq!(c.qx[h], quantize(plain.fx[h]), "pair {h} of {n}, wide {wide}");
-                    assert_eq!(c.qy[h], quantize(plain.fy[h]), "pair {h} of {n}, wide {wide}");
-                    assert_eq!((c.fx[h].to_bits(), c.damp_y[h].to_bits()), (plain.fx[h].to_bits(), plain.damp_y[h].to_bits()));
-                    want_bad |= plain.d2[h] < r2 && !(in_range(plain.fx[h]) & in_range(plain.fy[h]));
-                }
-                assert_eq!(bad, want_bad, "{n} pairs, wild {wild:?}, wide {wide}");
-                assert_eq!(bad, wild.is_some_and(|_| far < n), "{n} pairs, wild {wild:?}");
             }
         }
         crate::sim::simd::set(was);

@@ -1268,12 +1268,7 @@ impl World {
                 c.vx[h] = vx[i] - vx[j];
                 c.vy[h] = vy[i] - vy[j];
             }
-            if FIXED {
-                // (The forces quantised and range-checked for the whole chunk at once.)
-                bad |= super::pair_kernel::contact_terms_fixed(c, chunk.len(), law, r2);
-            } else {
-                super::pair_kernel::contact_terms(c, chunk.len(), law);
-            }
+            super::pair_kernel::contact_terms(c, chunk.len(), law);
             for (h, &p) in chunk.iter().enumerate() {
                 let p = p as usize;
                 if p / 64 != wi {
@@ -1288,11 +1283,7 @@ impl World {
                 assert!(i < n && j < n);
                 let kick = if c.d2[h] < r2 {
                     let (fx, fy) = (c.fx[h], c.fy[h]);
-                    if FIXED {
-                        pair_sum_quantized(fxs, fys, i, j, c.qx[h], c.qy[h]);
-                    } else {
-                        pair_sum::<false>(fxs, fys, i, j, fx, fy, &mut bad);
-                    }
+                    pair_sum::<FIXED>(fxs, fys, i, j, fx, fy, &mut bad);
                     let now = Mem { active: true, d: c.d[h], vn: c.vn[h], damp: (c.damp_x[h], c.damp_y[h]) };
                     // A contact that began this step: its bit set (a continuing one has it).
                     // The bit, not the memory, is asked (the same by the invariant of
@@ -1939,23 +1930,17 @@ fn base_events(
 fn pair_sum<const FIXED: bool>(xs: &mut [f64], ys: &mut [f64], i: usize, j: usize, fx: f64, fy: f64, bad: &mut bool) {
     if FIXED {
         *bad |= !(fixed::in_range(fx) & fixed::in_range(fy));
-        pair_sum_quantized(xs, ys, i, j, fixed::quantize(fx), fixed::quantize(fy));
+        let (qx, qy) = (fixed::quantize(fx), fixed::quantize(fy));
+        fixed::add(&mut xs[i], qx);
+        fixed::add(&mut ys[i], qy);
+        fixed::add(&mut xs[j], -qx);
+        fixed::add(&mut ys[j], -qy);
     } else {
         xs[i] += fx;
         ys[i] += fy;
         xs[j] -= fx;
         ys[j] -= fy;
     }
-}
-
-/// [`pair_sum`]'s order-free sums of a term already quantised (`fixed::quantize`) and
-/// checked in range (`pair_kernel::contact_terms_fixed`).
-#[inline(always)]
-fn pair_sum_quantized(xs: &mut [f64], ys: &mut [f64], i: usize, j: usize, qx: i64, qy: i64) {
-    fixed::add(&mut xs[i], qx);
-    fixed::add(&mut ys[i], qy);
-    fixed::add(&mut xs[j], -qx);
-    fixed::add(&mut ys[j], -qy);
 }
 
 /// `x` wrapped into [0, `width`) and the periods it was moved by (x − im Λ is the new x),
