@@ -26,7 +26,8 @@
 //! the first row's in the same round (rows run one after the other, so a spell of the machine
 //! falls on both of a round's samples: this ratio resolves differences the times alone do not),
 //! the windows taken and undone, and the block-steps per block-list build in the samples'
-//! windows (approximate where a window fell back).
+//! windows (approximate where a window fell back). `benches/callgrind_cost.sh` runs it under
+//! valgrind for counts that do not depend on the machine's speed.
 
 use grain_ratchet::World;
 use grain_ratchet::perf::{drive_period_steps, wide_scene};
@@ -154,10 +155,14 @@ fn main() {
     // the block-steps they took and their block lists' builds.
     let mut windows = vec![(0u64, 0u64); rows.len()];
     let mut builds = vec![(0u64, 0u64); rows.len()];
-    for _ in 0..samples {
-        for (r, &(n, ..)) in rows.iter().enumerate() {
+    for sample in 0..samples {
+        for (r, &(n, way, ..)) in rows.iter().enumerate() {
             let unit = units[r];
             let steps = ((work / n as f64 / unit as f64).round() as u64).max(1) * unit;
+            if sample == 0 {
+                // (Read by benches/callgrind_cost.sh.)
+                eprintln!("row {n}:{way}: {steps} steps per sample");
+            }
             let mut v = worlds[r].clone();
             v.run(warm).expect("warm-up");
             let before = v.skew_windows();
