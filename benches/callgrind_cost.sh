@@ -15,8 +15,8 @@
 # default 10⁷ sub-grain-steps. Only `World::run` is counted (--toggle-collect), so the
 # settling and the copy of the pile are not; piles are settled first, natively, into
 # $CACHE (default ~/.cache/grain-ratchet/settled). 30 000 sub-grains is the smallest pile
-# that takes time-skewed windows and counts within 1% of 10⁵ per sub-grain-step, three
-# times sooner (about 5 minutes against 15).
+# that takes time-skewed windows; per sub-grain-step its instructions are within 1% of 10⁵'s
+# and its L2 misses within 10% (0.37 against 0.40), in about 5 minutes against 11.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 command -v valgrind >/dev/null || { echo "callgrind_cost: valgrind is needed (Debian: apt-get install valgrind)" >&2; exit 2; }
