@@ -75,6 +75,44 @@ pub(crate) fn contact_terms(c: &mut PairChunk, n: usize, law: ContactLaw) {
 }
 }
 
+/// A chunk's forces in the units of the order-free sums (`sim::fixed`), for the fixed-point
+/// pair stage: [`quantize_forces`] fills them from a [`PairChunk`] that [`contact_terms`]
+/// filled. (Apart from `PairChunk`, and filled in a pass of its own, so that the float pair
+/// stage, which `contact_terms` serves too, compiles as it did: with the quantisation in
+/// `contact_terms`' loop, the 10³ pile's float step ran 3.5 more instructions per
+/// sub-grain-step; docs/PERFORMANCE.md, twenty-fifth and twenty-sixth sessions.)
+#[derive(Clone, Debug)]
+pub(crate) struct Quantized {
+    pub qx: [i64; CHUNK],
+    pub qy: [i64; CHUNK],
+}
+
+impl Default for Quantized {
+    fn default() -> Self {
+        Quantized { qx: [0; CHUNK], qy: [0; CHUNK] }
+    }
+}
+
+dispatch! {
+/// For the first `n` (≤ [`CHUNK`]) pairs of `c`: the force quantised for the order-free
+/// sums (`fixed::quantize`, into `q`); true if the force of some contact (d² < `r2`) is out
+/// of the sums' range (`fixed::in_range`). The same values as quantising and checking each
+/// contact's force in the pair loop, a chunk at a time in one vectorised loop instead.
+pub(crate) fn quantize_forces(c: &PairChunk, q: &mut Quantized, n: usize, r2: f64) -> bool {
+    use super::fixed::{in_range, quantize};
+    let n = n.min(CHUNK);
+    // (An integer or: a `bool` or-ed per element would not vectorise.)
+    let mut bad = 0u64;
+    for h in 0..n {
+        let (fx, fy) = (c.fx[h], c.fy[h]);
+        q.qx[h] = quantize(fx);
+        q.qy[h] = quantize(fy);
+        bad |= ((c.d2[h] < r2) & !(in_range(fx) & in_range(fy))) as u64;
+    }
+    bad != 0
+}
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -308,10 +308,13 @@ pub struct World {
     /// near-base sub-grains' slots side by side, so that the base stage walks them in
     /// order; [`World::base_mem_by_sub`] gives them by sub-grain).
     pub(crate) base_mem: Vec<BaseSlot>,
-    /// This step's base contacts while the base stage runs (then swapped with `base_mem`):
-    /// written in place, so that no slot is built on the stack and copied. Indexed as
-    /// `base_mem`; its contents between steps are not used (each slot is emptied before it
-    /// is filled).
+    /// Scratch of the near-base list's rebuild (the slots carried to their new places, then
+    /// swapped with `base_mem`), of `base_mem`'s length, every slot empty between steps. The
+    /// base stage updates `base_mem` in place instead: this step's contacts are gathered on
+    /// the stack, compared with the slot's, and the slot then rewritten with them (its first
+    /// n contacts), so that a step reads and writes one slot per sub-grain instead of two,
+    /// and a time-skewed wavefront's blocks hold half the slots (docs/PERFORMANCE.md,
+    /// twenty-sixth session).
     pub(crate) base_next: Vec<BaseSlot>,
     /// `base_mem[q].n` and `base_next[q].n`, kept equal to them wherever they change (and
     /// swapped with them): the base stage asks most near-base sub-grains only whether they
@@ -335,6 +338,8 @@ pub struct World {
     pair_hits: Vec<u32>,
     /// Scratch of the pair stage: one chunk of hits' terms (`sim::pair_kernel`).
     pair_chunk: Box<super::pair_kernel::PairChunk>,
+    /// The chunk's forces quantised, for the fixed-point pair stage (`pair_forces_ec`).
+    pair_quant: Box<super::pair_kernel::Quantized>,
     /// Scratch of the monomer prediction: its blocks' motions, for the local rebuild test.
     motion_blocks: Vec<super::neighbors::Motion>,
     /// Time per stage (when `timing` is on).
@@ -458,6 +463,7 @@ impl World {
             remap: Remap::default(),
             pair_hits: Vec::new(),
             pair_chunk: Box::default(),
+            pair_quant: Box::default(),
             motion_blocks: Vec::new(),
             timing: false,
             times: StageTimes::default(),
@@ -1258,6 +1264,7 @@ impl World {
         // the distances and forces of the whole chunk in one vectorised loop
         // (`sim::pair_kernel`), then the sums and events in list order as before.
         let c = &mut *self.pair_chunk;
+        let q = &mut *self.pair_quant;
         for chunk in hits.chunks(super::pair_kernel::CHUNK) {
             for (h, &p) in chunk.iter().enumerate() {
                 let p = p as usize;
@@ -1269,6 +1276,10 @@ impl World {
                 c.vy[h] = vy[i] - vy[j];
             }
             super::pair_kernel::contact_terms(c, chunk.len(), law);
+            if FIXED {
+                // (The forces quantised and range-checked for the whole chunk at once.)
+                bad |= super::pair_kernel::quantize_forces(c, q, chunk.len(), r2);
+            }
             for (h, &p) in chunk.iter().enumerate() {
                 let p = p as usize;
                 if p / 64 != wi {
@@ -1282,8 +1293,11 @@ impl World {
                 let (i, j) = (pi[p] as usize, pj[p] as usize);
                 assert!(i < n && j < n);
                 let kick = if c.d2[h] < r2 {
-                    let (fx, fy) = (c.fx[h], c.fy[h]);
-                    pair_sum::<FIXED>(fxs, fys, i, j, fx, fy, &mut bad);
+                    if FIXED {
+                        pair_sum_quantized(fxs, fys, i, j, q.qx[h], q.qy[h]);
+                    } else {
+                        pair_sum::<false>(fxs, fys, i, j, c.fx[h], c.fy[h], &mut bad);
+                    }
                     let now = Mem { active: true, d: c.d[h], vn: c.vn[h], damp: (c.damp_x[h], c.damp_y[h]) };
                     // A contact that began this step: its bit set (a continuing one has it).
                     // The bit, not the memory, is asked (the same by the invariant of
@@ -1348,21 +1362,19 @@ impl World {
         let backstop = -self.model.wall_backstop + if self.gear.is_some() { 0.01 } else { 0.0 };
         self.backstop_hits.clear();
         let mut any_kick = false;
+        // This step's contacts of the sub-grain at hand (then written into its slot).
+        let mut cur = BaseSlot::default();
         for (q, &k) in self.near_base.iter().enumerate() {
             let k = k as usize;
             let yr = s.y[k] - drive.y;
             if yr >= reach {
-                if ec {
-                    if self.base_mem_n[q] > 0
-                        && base_events(&self.base_mem[q], &BaseSlot::default(), k, s, event_range, pair.range, dt, order_free, &mut bad)
-                    {
+                if ec && self.base_mem_n[q] > 0 {
+                    if base_events(&self.base_mem[q], &BaseSlot::default(), k, s, event_range, pair.range, dt, order_free, &mut bad) {
                         any_kick = true;
                         self.kicked.push(k as u32);
                     }
-                    if self.base_next_n[q] > 0 {
-                        self.base_next[q].n = 0;
-                        self.base_next_n[q] = 0;
-                    }
+                    self.base_mem[q].n = 0;
+                    self.base_mem_n[q] = 0;
                 }
                 continue;
             }
@@ -1371,7 +1383,6 @@ impl World {
             let spin = if contact_point { g.pomega[s.grain[k] as usize] } else { 0.0 };
             let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
             let mut touched = false;
-            let cur = &mut self.base_next[q];
             cur.n = 0;
             prof.for_each_contact(x, yr, face_range, |c| {
                 let (tx, ty) = (-c.ny, c.nx);
@@ -1467,21 +1478,21 @@ impl World {
             if contact_point {
                 s.tq[k] += tq;
             }
-            self.base_next_n[q] = cur.n;
-            if ec
-                && (cur.n > 0 || self.base_mem_n[q] > 0)
-                && base_events(&self.base_mem[q], cur, k, s, event_range, pair.range, dt, order_free, &mut bad)
-            {
-                any_kick = true;
-                self.kicked.push(k as u32);
+            if ec && (cur.n > 0 || self.base_mem_n[q] > 0) {
+                if base_events(&self.base_mem[q], &cur, k, s, event_range, pair.range, dt, order_free, &mut bad) {
+                    any_kick = true;
+                    self.kicked.push(k as u32);
+                }
+                // The slot from this step's contacts (only its first n count).
+                let (slot, n) = (&mut self.base_mem[q], cur.n as usize);
+                slot.n = cur.n;
+                slot.keys[..n].copy_from_slice(&cur.keys[..n]);
+                slot.mem[..n].copy_from_slice(&cur.mem[..n]);
+                self.base_mem_n[q] = cur.n;
             }
             if track && touched {
                 bits::set(&mut self.touch.touching, s.grain[k] as usize);
             }
-        }
-        if ec {
-            std::mem::swap(&mut self.base_mem, &mut self.base_next);
-            std::mem::swap(&mut self.base_mem_n, &mut self.base_next_n);
         }
         self.impulses |= any_kick;
         self.fixed_overflow |= bad;
@@ -1930,17 +1941,23 @@ fn base_events(
 fn pair_sum<const FIXED: bool>(xs: &mut [f64], ys: &mut [f64], i: usize, j: usize, fx: f64, fy: f64, bad: &mut bool) {
     if FIXED {
         *bad |= !(fixed::in_range(fx) & fixed::in_range(fy));
-        let (qx, qy) = (fixed::quantize(fx), fixed::quantize(fy));
-        fixed::add(&mut xs[i], qx);
-        fixed::add(&mut ys[i], qy);
-        fixed::add(&mut xs[j], -qx);
-        fixed::add(&mut ys[j], -qy);
+        pair_sum_quantized(xs, ys, i, j, fixed::quantize(fx), fixed::quantize(fy));
     } else {
         xs[i] += fx;
         ys[i] += fy;
         xs[j] -= fx;
         ys[j] -= fy;
     }
+}
+
+/// [`pair_sum`]'s order-free sums of a term already quantised (`fixed::quantize`) and
+/// checked in range (`pair_kernel::quantize_forces`).
+#[inline(always)]
+fn pair_sum_quantized(xs: &mut [f64], ys: &mut [f64], i: usize, j: usize, qx: i64, qy: i64) {
+    fixed::add(&mut xs[i], qx);
+    fixed::add(&mut ys[i], qy);
+    fixed::add(&mut xs[j], -qx);
+    fixed::add(&mut ys[j], -qy);
 }
 
 /// `x` wrapped into [0, `width`) and the periods it was moved by (x − im Λ is the new x),

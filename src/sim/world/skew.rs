@@ -117,9 +117,7 @@ impl List {
 struct BlockBase {
     near: Vec<u32>,
     mem: Vec<BaseSlot>,
-    next: Vec<BaseSlot>,
     mem_n: Vec<u8>,
-    next_n: Vec<u8>,
 }
 
 /// What one step of a window left to report.
@@ -736,10 +734,6 @@ impl World {
             bb.mem.extend_from_slice(&self.base_mem[q0..q]);
             bb.mem_n.clear();
             bb.mem_n.extend_from_slice(&self.base_mem_n[q0..q]);
-            bb.next.clear();
-            bb.next.resize(q - q0, BaseSlot::default());
-            bb.next_n.clear();
-            bb.next_n.resize(q - q0, 0);
         }
         sk.allow = ranges.iter().map(|&(lo, hi)| (lo - 0.5 * GUARD, hi + 0.5 * GUARD)).collect();
         true
@@ -918,9 +912,7 @@ impl World {
     fn swap_base(&mut self, bb: &mut BlockBase) {
         std::mem::swap(&mut self.near_base, &mut bb.near);
         std::mem::swap(&mut self.base_mem, &mut bb.mem);
-        std::mem::swap(&mut self.base_next, &mut bb.next);
         std::mem::swap(&mut self.base_mem_n, &mut bb.mem_n);
-        std::mem::swap(&mut self.base_next_n, &mut bb.next_n);
     }
 
     /// List t's pairs at the window's step `step` (rebuilt first if its test says so).
@@ -1072,7 +1064,6 @@ impl World {
         // its first n contacts, so a slot without contacts needs only n = 0 (a 200-byte slot
         // is not rewritten whole).
         fit_slots(&mut bb.mem, nn);
-        fit_slots(&mut bb.next, nn);
         let mut o = 0;
         for (q, &k) in bb.near.iter().enumerate() {
             while o < old.near.len() && old.near[o] < k {
@@ -1086,10 +1077,7 @@ impl World {
                 bb.mem[q].n = 0;
                 bb.mem_n.push(0);
             }
-            bb.next[q].n = 0;
         }
-        bb.next_n.clear();
-        bb.next_n.resize(nn, 0);
         std::mem::swap(&mut sk.base[t], &mut sk.spare_base);
     }
 
