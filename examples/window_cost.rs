@@ -8,8 +8,10 @@
 //! On the settled 10⁵ pile that `settled_scaling` caches with the same `CACHE` (default
 //! 100 windows of 20 steps, each one `run` call), prints the start and end per window in ns
 //! per sub-grain, and what that is per sub-grain-step in samples of 448 steps (the bench's
-//! 10⁵ samples, one drive period: one window) and of 1792 (`settled_scaling`'s: two windows,
-//! as a window takes at most 1024 steps); and the start and end by phase
+//! 10⁵ samples until the twenty-third session, one drive period: one window) and of 1792
+//! (the bench's and `settled_scaling`'s: as many windows as the world's `skew_window` cuts
+//! them into, one at the default of 2048 steps, two at 1024, the default until the
+//! twenty-sixth session); and the start and end by phase
 //! (`World::skew_phase_seconds`).
 
 use grain_ratchet::World;
@@ -32,11 +34,13 @@ fn main() {
     let (taken, fell_back) = w.skew_windows();
     assert!(taken == windows as u64 && fell_back == 0, "{taken} windows taken, {fell_back} fell back");
     let per = (all - waves) * 1e9 / windows as f64 / n as f64;
+    let per_sample = 1792u64.div_ceil(w.skew_window.max(1));
     let phases: Vec<String> = w.skew_phase_seconds().iter().map(|(k, v)| format!("{k} {:.1}", v * 1e9 / windows as f64 / n as f64)).collect();
     println!("by phase, ns per sub-grain per window: {}", phases.join(", "));
     println!(
-        "{windows} windows of {steps} steps: start and end {per:.1} ns per sub-grain per window; {:.2} ns per sub-grain-step in samples of 448 steps (one window), {:.2} in 1792 (two)",
+        "{windows} windows of {steps} steps: start and end {per:.1} ns per sub-grain per window; {:.2} ns per sub-grain-step in samples of 448 steps (one window), {:.2} in 1792 ({per_sample} with windows of at most {} steps)",
         per / 448.0,
-        2.0 * per / 1792.0
+        per_sample as f64 * per / 1792.0,
+        w.skew_window
     );
 }

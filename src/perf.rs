@@ -149,11 +149,12 @@ fn observers(w: &World, kinds: &[ObserverKind]) -> Vec<Box<dyn Observer>> {
 /// Steps a bench sample takes at least, by default, in a world that takes time-skewed windows
 /// (`World::takes_windows`): 7 wrap periods of 256 steps, 4.0 periods of the paper's drive at
 /// dt 0.005, as `examples/settled_scaling.rs`'s samples. A window (at most
-/// `World::skew_window`, 1024 steps) starts and ends at least once per `run`, at about 335 ns
-/// per sub-grain at 10⁵ sub-grains: a long run pays that every 1024 steps, 0.33 ns per
-/// sub-grain-step; a sample of one drive period (447 steps, the 4·10⁷ sub-grain-steps of the
-/// default) paid it over 447 steps, 0.75 ns; a sample of 1792 steps pays it twice, 0.37 ns
-/// (docs/PERFORMANCE.md, twenty-third session).
+/// `World::skew_window`, 2048 steps; 1024 until the twenty-sixth session) starts and ends at
+/// least once per `run`, at about 335 ns per sub-grain at 10⁵ sub-grains: a long run pays that
+/// every 2048 steps, 0.16 ns per sub-grain-step; a sample of one drive period (447 steps, the
+/// 4·10⁷ sub-grain-steps of the default) paid it over 447 steps, 0.75 ns; a sample of 1792
+/// steps pays it once, 0.19 ns (twice with windows of 1024; docs/PERFORMANCE.md,
+/// twenty-third session).
 pub const WINDOWED_SAMPLE_STEPS: u64 = 7 * 256;
 
 /// Untimed steps each sample takes from the settled world before its timed ones: one wrap

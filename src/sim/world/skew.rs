@@ -54,8 +54,14 @@ pub(crate) const SKEW_FROM: usize = 30_000;
 /// Steps per wavefront (at most; a wavefront needs 2K + 2 blocks): `World::skew_k`'s default.
 pub(crate) const SKEW_K: usize = 16;
 /// Steps per window (at most): `World::skew_window`'s default. The state saved at its start
-/// is what an undone window returns to.
-pub(crate) const SKEW_WINDOW: u64 = 1024;
+/// is what an undone window returns to. 2048 since the twenty-sixth session (1024 before): a
+/// window's start and end cost about 335 ns per sub-grain at 10⁵, so a run of 1792 steps (the
+/// bench's and `settled_scaling`'s samples) paid them twice; with one window, 3·10⁴
+/// sub-grains ran 188.5 instead of 189.5 instructions and 0.314 instead of 0.333 L2 misses
+/// per sub-grain-step (`benches/callgrind_cost.sh 30000:w2048`). Windows of 2048 steps fell
+/// back as often as windows of 1024 on a pile still bouncing from its drop (2 of 15 against
+/// 4 of 30; docs/PERFORMANCE.md, twenty-fifth session).
+pub(crate) const SKEW_WINDOW: u64 = 2048;
 /// How much farther apart than the cutoff blocks two or more apart must be at a window's
 /// start (each may then move `GUARD`/2 in x; then its range is widened, as far as it stays
 /// a cutoff clear of theirs).
