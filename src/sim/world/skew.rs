@@ -118,7 +118,8 @@ impl List {
     }
 }
 
-/// One block's near-base sub-grains and their base slots (last step's, this step's).
+/// One block's near-base sub-grains and their base slots (updated in place by the base stage:
+/// `World::base_next`), with the slots' counts.
 #[derive(Clone, Debug, Default)]
 struct BlockBase {
     near: Vec<u32>,
