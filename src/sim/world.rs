@@ -298,11 +298,14 @@ pub struct World {
     /// Shear evaluated and applied at the contact point (`model.shear_at = "contact"`).
     contact_point: bool,
     pub(crate) pair_mem: Vec<Mem>,
+    /// Scratch of the dense pair stage (`pair_forces_ec` with `DENSE`): this step's
+    /// memories as they are written, swapped with `pair_mem` after.
+    pair_mem_next: Vec<Mem>,
     /// `pair_mem[p].active` as bit p (`sim::bits`; what the pair filter reads: a bit per pair
     /// instead of a 40-byte memory per pair, every step). Kept equal to the memories
     /// wherever they change (`sync_pair_active` after a rebuild or a restore). (A time-skewed
-    /// window's block lists hold only the other half: a set bit's memory is active, a clear
-    /// bit's is unspecified; `skew_join` writes the flags from the bits.)
+    /// window's block lists hold only the set bits' memories, one after another:
+    /// `pair_forces_ec` with `DENSE`; `skew_join` spreads them out again.)
     pub pair_active: Vec<u64>,
     /// The base contacts of the last step: slot q for sub-grain `near_base[q]` (the
     /// near-base sub-grains' slots side by side, so that the base stage walks them in
@@ -451,6 +454,7 @@ impl World {
             ec: scene.run.integrator == IntegratorKind::VerletEc,
             contact_point: scene.model.shear_at == ShearAt::Contact,
             pair_mem: Vec::new(),
+            pair_mem_next: Vec::new(),
             pair_active: Vec::new(),
             base_mem: Vec::new(),
             base_next: Vec::new(),
@@ -1106,8 +1110,8 @@ impl World {
         match (self.ec, self.contact_point, self.order_free) {
             (false, false, false) => self.pair_forces_plain::<false>(),
             (false, false, true) => self.pair_forces_plain::<true>(),
-            (true, false, false) => self.pair_forces_ec::<false>(false),
-            (true, false, true) => self.pair_forces_ec::<true>(false),
+            (true, false, false) => self.pair_forces_ec::<false, false>(false),
+            (true, false, true) => self.pair_forces_ec::<true, false>(false),
             (false, true, _) => self.pair_forces_general::<false>(),
             (true, true, _) => self.pair_forces_general::<true>(),
         }
@@ -1227,7 +1231,13 @@ impl World {
     /// With `FIXED`, the sums in fixed point (`sim::fixed`).
     /// With `zero_shift`, every listed shift is +0.0 (a time-skewed block's list away from the
     /// seam) and is not read: each separation adds the constant 0.0 instead, the same bits.
-    fn pair_forces_ec<const FIXED: bool>(&mut self, zero_shift: bool) {
+    /// With `DENSE` (a time-skewed block's list), `pair_mem` holds only the memories of the
+    /// pairs whose bit is set, in list order, one after another (not one per listed pair):
+    /// the hits with a set bit are those pairs, in the same order, so the q-th such hit reads
+    /// memory q; this step's contacts are written in order into `pair_mem_next`, which then
+    /// becomes `pair_mem`. A block's memories are then a few hundred bytes, not a slot per
+    /// listed pair (docs/PERFORMANCE.md, twenty-seventh session).
+    fn pair_forces_ec<const FIXED: bool, const DENSE: bool>(&mut self, zero_shift: bool) {
         let law = self.pair_law;
         let dt = self.dt;
         let r = law.range;
@@ -1235,7 +1245,11 @@ impl World {
         let nl = &self.neighbors;
         let s = &mut self.subs;
         let np = nl.i.len();
-        let (pi, pj, shift, mem) = (&nl.i[..np], &nl.j[..np], &nl.shift[..np], &mut self.pair_mem[..np]);
+        let (pi, pj, shift) = (&nl.i[..np], &nl.j[..np], &nl.shift[..np]);
+        let mem: &mut [Mem] = if DENSE { &mut self.pair_mem[..] } else { &mut self.pair_mem[..np] };
+        let next = &mut self.pair_mem_next;
+        // (DENSE) The memories read so far: one per hit with a set bit.
+        let mut read = 0usize;
         let active = &mut self.pair_active[..bits::words(np)];
         // Every per-sub-grain slice has length n: one check of i and j per pair lets the
         // compiler drop the others.
@@ -1253,6 +1267,10 @@ impl World {
             let m = super::pair_filter::contacts_into(room, pi, pj, (!zero_shift).then_some(shift), active, x, y, nl.bound(), r2);
             // SAFETY: contacts_into wrote the first m ≤ np slots.
             unsafe { hits.set_len(m) };
+        }
+        if DENSE {
+            next.clear();
+            next.reserve(hits.len());
         }
         let mut any = false;
         let mut bad = false;
@@ -1302,23 +1320,36 @@ impl World {
                     // A contact that began this step: its bit set (a continuing one has it).
                     // The bit, not the memory, is asked (the same by the invariant of
                     // `pair_active`): then the memory is only written, and a wide box's step
-                    // does not wait for it to come from beyond the cache. (A time-skewed
-                    // block's list leaves the memory of a pair not in contact unwritten at its
-                    // build: only a set bit implies an active memory there.)
-                    debug_assert!(word & bit == 0 || mem[p].active);
+                    // does not wait for it to come from beyond the cache. (With `DENSE` the
+                    // memory of a set bit is the next one read.)
                     let k = if word & bit != 0 {
+                        if DENSE {
+                            debug_assert!(mem[read].active);
+                            read += 1;
+                        } else {
+                            debug_assert!(mem[p].active);
+                        }
                         None
                     } else {
                         word |= bit;
                         ce::entry(r, &now, dt)
                     };
-                    mem[p] = now;
+                    if DENSE {
+                        next.push(now);
+                    } else {
+                        mem[p] = now;
+                    }
                     k
                 } else {
                     // Listed only because it was in contact: it has just left.
-                    mem[p].active = false;
                     word &= !bit;
-                    ce::exit(r, &mem[p], dt)
+                    if DENSE {
+                        read += 1;
+                        ce::exit(r, &mem[read - 1], dt)
+                    } else {
+                        mem[p].active = false;
+                        ce::exit(r, &mem[p], dt)
+                    }
                 };
                 if let Some((jx, jy)) = kick {
                     pair_sum::<FIXED>(jxs, jys, i, j, jx, jy, &mut bad);
@@ -1329,6 +1360,10 @@ impl World {
         }
         if wi != usize::MAX {
             active[wi] = word;
+        }
+        if DENSE {
+            debug_assert_eq!(read, self.pair_mem.len(), "a dense memory per set bit");
+            std::mem::swap(&mut self.pair_mem, &mut self.pair_mem_next);
         }
         self.impulses |= any;
         self.fixed_overflow |= bad;

@@ -81,6 +81,9 @@ struct List {
     i: Vec<u32>,
     j: Vec<u32>,
     shift: Vec<f64>,
+    /// The memories of the pairs whose bit is set in `active` (the pairs in contact at the
+    /// last step), in list order, one after another: a block's wavefront holds one memory per
+    /// contact rather than one per listed pair (`World::pair_forces_ec` with `DENSE`).
     mem: Vec<Mem>,
     active: Vec<u64>,
     xr: Vec<f64>,
@@ -101,16 +104,10 @@ struct List {
 
 impl List {
     fn clear(&mut self) {
-        self.clear_but_mem();
-        self.mem.clear();
-    }
-
-    /// [`List::clear`] but for the memories, whose storage and stale values a rebuild keeps
-    /// ([`World::skew_rebuild`]).
-    fn clear_but_mem(&mut self) {
         self.i.clear();
         self.j.clear();
         self.shift.clear();
+        self.mem.clear();
         self.active.clear();
         self.xr.clear();
         self.yr.clear();
@@ -170,9 +167,10 @@ pub(crate) struct Skew {
     skin: f64,
     spare_base: BlockBase,
     /// The old list's contacts by higher sub-grain at a rebuild: the first (`heads`, by
-    /// offset in the block) and the next of the same (`next`, by pair), `u32::MAX` for none.
+    /// offset in the block) and, by contact (its memory's place), the next of the same and
+    /// its lower sub-grain (`next`); `u32::MAX` for none.
     heads: Vec<u32>,
-    next: Vec<u32>,
+    next: Vec<(u32, u32)>,
     /// Some sub-grain of the block was given an impulse at its current step.
     kick: Vec<bool>,
     /// Some sub-grain of the block has moved too far from its own list's references, or from
@@ -697,22 +695,26 @@ impl World {
                 return false;
             };
             let l = &mut sk.lists[t];
+            let q = l.i.len();
             l.i.push(i as u32);
             l.j.push(j as u32);
             l.shift.push(nl.shift[p]);
-            l.mem.push(self.pair_mem[p]);
+            if q.is_multiple_of(64) {
+                l.active.push(0);
+            }
+            // Only the contacts' memories, in order (`List::mem`).
+            if bits::get(&self.pair_active, p) {
+                debug_assert!(self.pair_mem[p].active);
+                bits::set(&mut l.active, q);
+                l.mem.push(self.pair_mem[p]);
+            }
         }
         for t in 0..=nb {
             let cov = sk.covered(t);
             let own = (t < nb).then(|| sk.block(t));
             let l = &mut sk.lists[t];
             l.zero_shift = all_zero(&l.shift);
-            l.active.resize(bits::words(l.mem.len()), 0);
-            for (p, m) in l.mem.iter().enumerate() {
-                if m.active {
-                    bits::set(&mut l.active, p);
-                }
-            }
+            debug_assert_eq!(l.active.len(), bits::words(l.i.len()));
             for r in cov {
                 l.xr.extend_from_slice(&nl.x_ref[r.clone()]);
                 l.yr.extend_from_slice(&nl.y_ref[r]);
@@ -761,9 +763,18 @@ impl World {
             nl.i.extend_from_slice(&l.i);
             nl.j.extend_from_slice(&l.j);
             nl.shift.extend_from_slice(&l.shift);
-            // A memory's flag from its active bit (a block list leaves the memories of pairs
-            // not in contact as they were: `skew_rebuild`).
-            self.pair_mem.extend(l.mem.iter().enumerate().map(|(p, m)| Mem { active: bits::get(&l.active, p), ..*m }));
+            // The contacts' memories spread out to their pairs, the others empty (as a global
+            // rebuild leaves them).
+            let mut q = 0;
+            self.pair_mem.extend((0..l.i.len()).map(|p| {
+                if bits::get(&l.active, p) {
+                    q += 1;
+                    l.mem[q - 1]
+                } else {
+                    Mem::default()
+                }
+            }));
+            debug_assert_eq!(q, l.mem.len());
         }
         nl.seal();
         self.sync_pair_active();
@@ -953,7 +964,7 @@ impl World {
         self.swap_pairs(l);
         self.neighbors.set_bound(bound);
         self.fixed_overflow = false;
-        self.pair_forces_ec::<true>(l.zero_shift);
+        self.pair_forces_ec::<true, true>(l.zero_shift);
         self.swap_pairs(l);
         let note = &mut sk.notes[step];
         note.overflow |= self.fixed_overflow;
@@ -995,46 +1006,38 @@ impl World {
         let lower = lower.as_slice();
         let cov = sk.covered(t);
         let mut l = std::mem::take(&mut sk.spare);
-        l.clear_but_mem();
+        l.clear();
         l.lim = 0.25 * sk.skin * sk.skin;
         let (x, y) = (&self.subs.x, &self.subs.y);
         block_pairs(x, y, own.clone(), lower, with_own, self.width(), self.model.r_g + sk.skin, &mut sk.scratch, &mut l.i, &mut l.j, &mut l.shift);
         l.zero_shift = all_zero(&l.shift);
-        // The old list's contacts, chained by higher sub-grain (every higher index of a list
-        // lies in its own block); each new pair takes the memory of the same pair there.
+        // The old list's contacts (memory q for the q-th set bit), chained by higher
+        // sub-grain (every higher index of a list lies in its own block); each new pair takes
+        // the memory of the same pair there, and the new memories stay in list order.
         let old = &sk.lists[t];
         let (heads, next) = (&mut sk.heads, &mut sk.next);
         heads.clear();
         heads.resize(own.len(), u32::MAX);
         next.clear();
-        next.resize(old.i.len(), u32::MAX);
         for (w, &word) in old.active.iter().enumerate() {
             let mut word = word;
             while word != 0 {
                 let p = w * 64 + word.trailing_zeros() as usize;
                 word &= word - 1;
                 let o = old.j[p] as usize - own.start;
-                next[p] = heads[o];
-                heads[o] = p as u32;
+                next.push((heads[o], old.i[p]));
+                heads[o] = (next.len() - 1) as u32;
             }
         }
+        debug_assert_eq!(next.len(), old.mem.len());
         l.active.resize(bits::words(l.i.len()), 0);
-        // Only the contacts' memories are written: a block list's memory of a pair whose
-        // active bit is clear is never read (the pair stage asks the bit, and writes the
-        // memory when a contact begins; the join writes such a memory's flag from its bit),
-        // so the spare's stale values stand for the others. (Until the twenty-fifth session
-        // every memory was cleared by a fill first: at 10⁵ sub-grains that fill was a tenth of
-        // a window's misses of the L2 cache, as `valgrind --tool=callgrind --cache-sim=yes`
-        // counts them; docs/PERFORMANCE.md.) New storage, past the spare's, is filled.
-        l.mem.truncate(l.i.len());
-        l.mem.resize(l.i.len(), Mem::default());
         for (p, (&i, &j)) in l.i.iter().zip(&l.j).enumerate() {
             let mut q = heads[j as usize - own.start];
-            while q != u32::MAX && old.i[q as usize] != i {
-                q = next[q as usize];
+            while q != u32::MAX && next[q as usize].1 != i {
+                q = next[q as usize].0;
             }
             if q != u32::MAX {
-                l.mem[p] = old.mem[q as usize];
+                l.mem.push(old.mem[q as usize]);
                 bits::set(&mut l.active, p);
             }
         }
