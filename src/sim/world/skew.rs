@@ -5,7 +5,7 @@
 //!
 //! A wide box's step streams every array from beyond the L2 cache in each of its stages, so
 //! its cost per sub-grain grows with N. Here the sub-grains are cut into blocks of
-//! `MOTION_BLOCK` consecutive indices (narrow strips: large scenes are numbered in x order),
+//! `SKEW_BLOCK` consecutive indices (narrow strips: large scenes are numbered in x order),
 //! and up to `SKEW_K` steps are taken by a wavefront over the blocks while they stay in
 //! cache: task (b, k) predicts block b to step k, runs the pairs whose higher sub-grain is in
 //! it, and corrects block b − 1, whose pairs are then all done (the schedule of
@@ -35,7 +35,6 @@
 
 use super::*;
 use crate::sim::integrate::{Refs, strayed};
-use crate::sim::neighbors::MOTION_BLOCK;
 use crate::sim::simd::dispatch;
 use crate::sim::strip::{StripScratch, block_pairs};
 use std::ops::Range;
@@ -71,7 +70,15 @@ const GUARD: f64 = 1.0;
 pub(crate) const SKEW_SKIN: f64 = 0.25;
 
 /// Sub-grains per block (the last block takes the rest too): `World::skew_block`'s default.
-pub(crate) const SKEW_BLOCK: usize = MOTION_BLOCK;
+/// 96 since the twenty-seventh session (`MOTION_BLOCK`, 64, before): with the block lists'
+/// memories dense, the per-block work (about 1 300 instructions per block-task) weighs more
+/// than a wider block's misses on this VM. `settled_scaling -- …,100000:b64,100000:b96 1e8 N`,
+/// the rows in one process: 24.24 against 25.13 ns, 25.32 against 25.50 (b128 25.20), 25.24
+/// against 27.08, and 25.20 against 26.43 at 3·10⁴ (fastest samples); counted at 3·10⁴
+/// (`benches/callgrind_cost.sh 30000:b96`), 183.0 instructions and 0.43 modelled L2 misses per
+/// sub-grain-step against 188.6 and 0.27: the model's misses cost less than it suggests here.
+/// (A window needs 2K + 2 = 34 blocks: 3 264 sub-grains.)
+pub(crate) const SKEW_BLOCK: usize = 96;
 
 /// One block's pairs (the seam's: of the last block and block 0), as the global list holds
 /// them, the positions of the sub-grains it covers at its build, and (but the seam's) the
